@@ -1,0 +1,24 @@
+# The version string from git describe, compiled into one file so a new commit rebuilds only it.
+find_package(Git QUIET)
+set(PF_GIT_DESCRIBE "${PROJECT_VERSION}")
+if(GIT_FOUND)
+    execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
+                    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE _describe
+                    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rc)
+    if(_rc EQUAL 0 AND _describe)
+        set(PF_GIT_DESCRIBE "${PROJECT_VERSION}-${_describe}")
+    endif()
+endif()
+configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+
+add_executable(phasefusion
+    main.cpp
+    commands.cpp
+    cmd_features.cpp
+    cmd_recover.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+target_include_directories(phasefusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(phasefusion PRIVATE pf_data CLI11::CLI11)
+pf_set_warnings(phasefusion)
+# README's commands run build/phasefusion: keep the binary at the top of the build folder.
+set_target_properties(phasefusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,68 @@
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <map>
+
+#include "command.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/runtime.h"
+
+extern const char* const kPhasefusionVersion;
+
+namespace {
+
+int report(const phasefusion::Error& e) {
+    std::fprintf(stderr, "phasefusion: error: %s\n", e.what());
+    switch (e.kind()) {
+        case phasefusion::ErrorKind::BadInput:
+        case phasefusion::ErrorKind::Io: return 2;
+        case phasefusion::ErrorKind::Cancelled: return 130;
+        case phasefusion::ErrorKind::Internal: return 1;
+    }
+    return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    phasefusion::ensure_runtime_environment(argc, argv);
+
+    CLI::App app{"PhaseFusion: text to human motion of any length (periodic phase autoencoder + diffusion)",
+                 "phasefusion"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("phasefusion ") + kPhasefusionVersion);
+    bool verbose = false, quiet = false;
+    app.add_flag("-v,--verbose", verbose, "Log debug messages to stderr");
+    app.add_flag("-q,--quiet", quiet, "Log only errors");
+
+    std::map<CLI::App*, phasefusion::cli::RunFn> runs;
+    for (const auto& spec : phasefusion::cli::all_commands()) {
+        CLI::App* sub = app.add_subcommand(spec.name, spec.summary);
+        runs[sub]     = spec.setup(*sub);
+    }
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        int code = app.exit(e);
+        return code == 0 ? 0 : 2;
+    }
+    phasefusion::log::set_level(verbose ? phasefusion::log::Level::Debug
+                                : quiet ? phasefusion::log::Level::Error
+                                        : phasefusion::log::Level::Info);
+    try {
+        for (auto& [sub, run] : runs)
+            if (sub->parsed()) return run();
+    } catch (const phasefusion::Error& e) {
+        return report(e);
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "phasefusion: error: out of memory\n");
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "phasefusion: error: internal: %s\n", e.what());
+        return 1;
+    }
+    return 1;
+}

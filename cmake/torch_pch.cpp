@@ -1,0 +1,1 @@
+// Carrier for the shared <torch/torch.h> precompiled header; holds no code.

@@ -1,0 +1,10 @@
+add_library(pf_core STATIC
+    atomic_file.cpp
+    error.cpp
+    log.cpp
+    parse.cpp
+    progress.cpp
+    runtime.cpp)
+target_include_directories(pf_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(pf_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json)
+pf_set_warnings(pf_core)

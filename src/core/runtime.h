@@ -1,0 +1,14 @@
+#pragma once
+
+namespace phasefusion {
+
+// Called first thing in main: makes sure OpenMP and BLAS see OMP_WAIT_POLICY=PASSIVE and a thread
+// count (default: all cores) before any library initialises its pool. Both are read once at load
+// time, so when they are missing the process sets them and re-executes itself (/proc/self/exe).
+// PHASEFUSION_NO_REEXEC=1 disables the re-exec (for debuggers).
+void ensure_runtime_environment(int argc, char** argv);
+
+// The thread count chosen for this process (PHASEFUSION_THREADS, else OMP_NUM_THREADS, else cores).
+int runtime_threads();
+
+}  // namespace phasefusion

@@ -1,0 +1,8 @@
+add_library(pf_motion STATIC
+    hml_features.cpp
+    hml_layout.cpp
+    hml_recover.cpp
+    hml_skeleton.cpp
+    quaternion.cpp)
+target_link_libraries(pf_motion PUBLIC pf_core)
+pf_set_warnings(pf_motion)

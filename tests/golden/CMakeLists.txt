@@ -1,0 +1,2 @@
+pf_add_test_executable(test_golden golden hml_golden_test.cpp)
+target_link_libraries(test_golden PRIVATE pf_io)
