@@ -1,1 +1,8 @@
-# bench
+if(PF_WITH_TORCH)
+    # Checks the BLAS libtorch really calls (the generic libblas resolved through alternatives) and
+    # what it delivers on this machine's threads. Prints one JSON object.
+    add_executable(bench_torch_blas torch_blas_bench.cpp)
+    target_link_libraries(bench_torch_blas PRIVATE pf_core)
+    pf_use_torch(bench_torch_blas)
+    pf_set_warnings(bench_torch_blas)
+endif()

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Installs every Debian package PhaseFusion needs on a fresh Debian 12 machine (run as root, or
+# with sudo available). Idempotent and quick when everything is there already.
+#
+# Order matters: the OpenMP flavour of OpenBLAS goes in before libtorch-dev so that nothing pulls
+# the pthread flavour, whose thread pool fights libtorch's OpenMP pool (DESIGN.md, measured here).
+set -euo pipefail
+
+blas=(libopenblas0-openmp)
+packages=(
+    build-essential cmake ninja-build ccache git pkg-config
+    libtorch-dev libgoogle-perftools-dev
+    libgtest-dev libgmock-dev googletest
+    libfmt-dev nlohmann-json3-dev libcli11-dev
+    clang libclang-rt-14-dev clang-format
+)
+
+missing=()
+for p in "${blas[@]}" "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if ((${#missing[@]})); then
+    echo "install-deps: installing ${missing[*]}" >&2
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO=sudo
+    export DEBIAN_FRONTEND=noninteractive
+    $SUDO apt-get update -q
+    $SUDO apt-get install -y -q --no-install-recommends "${blas[@]}"
+    $SUDO apt-get install -y -q --no-install-recommends "${packages[@]}"
+    if dpkg-query -W -f='${Status}' libopenblas0-pthread 2>/dev/null | grep -q "install ok installed"; then
+        echo "install-deps: removing libopenblas0-pthread (it slows libtorch 4-6x here)" >&2
+        $SUDO apt-get remove -y -q libopenblas0-pthread
+    fi
+fi
+
+# libtorch links the generic libblas.so.3; the alternatives system must point it at OpenBLAS-OpenMP.
+blas_link=$(readlink -f /usr/lib/x86_64-linux-gnu/libblas.so.3 || true)
+case "$blas_link" in
+    *openblas-openmp*) ;;
+    *)
+        echo "install-deps: pointing libblas.so.3 at OpenBLAS (OpenMP), was: ${blas_link:-none}" >&2
+        SUDO=""
+        [ "$(id -u)" -eq 0 ] || SUDO=sudo
+        $SUDO update-alternatives --set libblas.so.3-x86_64-linux-gnu \
+            /usr/lib/x86_64-linux-gnu/openblas-openmp/libblas.so.3
+        $SUDO update-alternatives --set liblapack.so.3-x86_64-linux-gnu \
+            /usr/lib/x86_64-linux-gnu/openblas-openmp/liblapack.so.3 || true
+        ;;
+esac
+echo "install-deps: ok (libblas.so.3 -> $(readlink -f /usr/lib/x86_64-linux-gnu/libblas.so.3))" >&2
