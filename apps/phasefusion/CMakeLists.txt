@@ -14,7 +14,10 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 add_executable(phasefusion
     main.cpp
     commands.cpp
+    cmd_export.cpp
     cmd_features.cpp
+    cmd_import.cpp
+    cmd_info.cpp
     cmd_recover.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(phasefusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,5 +1,10 @@
 add_library(pf_io STATIC
+    bvh_reader.cpp
+    bvh_writer.cpp
+    joints_to_bvh.cpp
+    label_tsv.cpp
     motion_npy.cpp
-    npy.cpp)
+    npy.cpp
+    rig_map.cpp)
 target_link_libraries(pf_io PUBLIC pf_motion)
 pf_set_warnings(pf_io)

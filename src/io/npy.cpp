@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cstring>
+#include <fstream>
 #include <numeric>
 
 #include "core/atomic_file.h"
@@ -111,7 +112,18 @@ std::string shape_to_string(const std::vector<size_t>& shape) {
     return s + "]";
 }
 
-NpyArray parse_npy(std::string_view bytes, const std::string& source) {
+namespace {
+
+struct ParsedHeader {
+    NpyHeader header;
+    bool      swap       = false;
+    size_t    item       = 4;
+    size_t    data_start = 0;
+    size_t    n_values   = 0;
+};
+
+// Parses magic, version and header dict from the start of a file; `file_size` bounds the shape.
+ParsedHeader parse_prefix(std::string_view bytes, size_t file_size, const std::string& source) {
     PF_EXPECT_INPUT(bytes.size() >= 10 && bytes.substr(0, 6) == kMagic, field(source, "magic"),
                     "not a NumPy .npy file (no \\x93NUMPY magic)");
     auto   major = static_cast<unsigned char>(bytes[6]);
@@ -131,31 +143,45 @@ NpyArray parse_npy(std::string_view bytes, const std::string& source) {
                     field(source, "header"), "truncated or oversized header ({} bytes)", header_len);
     Header h = parse_header(bytes.substr(header_start, header_len), source);
 
-    NpyArray out;
-    out.shape = h.shape;
+    ParsedHeader out;
+    out.header.shape   = h.shape;
     std::string_view d = h.descr;
     PF_EXPECT_INPUT(d.size() == 3 && (d[0] == '<' || d[0] == '>' || d[0] == '|' || d[0] == '='), field(source, "descr"),
                     "unsupported dtype '{}'; expected float32, float64, int32 or int64", d);
-    bool   big  = d[0] == '>';
-    bool   swap = big == (std::endian::native == std::endian::little);
-    size_t item;
+    bool big = d[0] == '>';
+    out.swap = big == (std::endian::native == std::endian::little);
     std::string_view code = d.substr(1);
-    if (code == "f4") out.dtype = NpyDType::Float32, item = 4;
-    else if (code == "f8") out.dtype = NpyDType::Float64, item = 8;
-    else if (code == "i8") out.dtype = NpyDType::Int64, item = 8;
-    else if (code == "i4") out.dtype = NpyDType::Int32, item = 4;
+    if (code == "f4") out.header.dtype = NpyDType::Float32, out.item = 4;
+    else if (code == "f8") out.header.dtype = NpyDType::Float64, out.item = 8;
+    else if (code == "i8") out.header.dtype = NpyDType::Int64, out.item = 8;
+    else if (code == "i4") out.header.dtype = NpyDType::Int32, out.item = 4;
     else PF_FAIL_INPUT(field(source, "descr"), "unsupported dtype '{}'; expected float32, float64, int32 or int64", d);
 
     size_t n = 1;
-    for (size_t dim : out.shape) {
-        PF_EXPECT_INPUT(dim == 0 || n <= (bytes.size() / item) / dim + 1, field(source, "shape"),
-                        "shape {} needs more data than the file holds", shape_to_string(out.shape));
+    for (size_t dim : out.header.shape) {
+        PF_EXPECT_INPUT(dim == 0 || n <= (file_size / out.item) / dim + 1, field(source, "shape"),
+                        "shape {} needs more data than the file holds", shape_to_string(out.header.shape));
         n *= dim;
     }
-    size_t data_start = header_start + header_len;
-    PF_EXPECT_INPUT(bytes.size() - data_start >= n * item, field(source, "data"),
-                    "truncated data: shape {} needs {} bytes, the file has {}", shape_to_string(out.shape), n * item,
-                    bytes.size() - data_start);
+    out.data_start = header_start + header_len;
+    out.n_values   = n;
+    PF_EXPECT_INPUT(file_size - out.data_start >= n * out.item, field(source, "data"),
+                    "truncated data: shape {} needs {} bytes, the file has {}", shape_to_string(out.header.shape),
+                    n * out.item, file_size - out.data_start);
+    return out;
+}
+
+}  // namespace
+
+NpyArray parse_npy(std::string_view bytes, const std::string& source) {
+    ParsedHeader ph = parse_prefix(bytes, bytes.size(), source);
+    NpyArray     out;
+    out.dtype         = ph.header.dtype;
+    out.shape         = ph.header.shape;
+    bool   swap       = ph.swap;
+    size_t item       = ph.item;
+    size_t n          = ph.n_values;
+    size_t data_start = ph.data_start;
     out.values.resize(n);
     const char* p = bytes.data() + data_start;
     for (size_t i = 0; i < n; ++i, p += item) {
@@ -170,6 +196,16 @@ NpyArray parse_npy(std::string_view bytes, const std::string& source) {
 }
 
 NpyArray read_npy(const std::filesystem::path& path) { return parse_npy(read_file(path), path.string()); }
+
+NpyHeader read_npy_header(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(ErrorKind::Io, Where{path.string(), 0, ""}, "cannot open");
+    // Real headers are under 1 KiB; 64 KiB covers any shape NumPy writes.
+    std::string prefix(64 << 10, '\0');
+    in.read(prefix.data(), static_cast<std::streamsize>(prefix.size()));
+    prefix.resize(static_cast<size_t>(in.gcount()));
+    return parse_prefix(prefix, static_cast<size_t>(std::filesystem::file_size(path)), path.string()).header;
+}
 
 NpyArray read_npy_shaped(const std::filesystem::path& path, const std::vector<long>& expected,
                          const std::string& what) {

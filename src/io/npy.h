@@ -24,6 +24,14 @@ struct NpyArray {
 // Reads NumPy format 1.0/2.0/3.0 files: little- or big-endian <f4 <f8 <i8 <i4, C order. Errors name
 // the file and the header field (Fortran order, other dtypes, a bad header, truncated data).
 NpyArray read_npy(const std::filesystem::path& path);
+
+// The dtype and shape from the header alone (reads a few hundred bytes), with the file length
+// checked against them: for listing large datasets quickly.
+struct NpyHeader {
+    NpyDType            dtype = NpyDType::Float32;
+    std::vector<size_t> shape;
+};
+NpyHeader read_npy_header(const std::filesystem::path& path);
 NpyArray parse_npy(std::string_view bytes, const std::string& source_name);
 
 // Also checks the number of dimensions (and, for entries >= 0 in `expected`, the sizes); the error
