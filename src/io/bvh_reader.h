@@ -23,8 +23,12 @@ enum class BVHChannel { Xposition, Yposition, Zposition, Xrotation, Yrotation, Z
 std::string_view to_string(BVHChannel channel);
 // Case-insensitive ("Xposition", "XPOSITION"); nullopt for anything else.
 std::optional<BVHChannel> parse_bvh_channel(std::string_view name);
-inline bool is_position(BVHChannel c) { return c <= BVHChannel::Zposition; }
-inline int  channel_axis(BVHChannel c) { return static_cast<int>(c) % 3; }  // 0 = X, 1 = Y, 2 = Z
+inline bool is_position(BVHChannel c) {
+    return c <= BVHChannel::Zposition;
+}
+inline int channel_axis(BVHChannel c) {
+    return static_cast<int>(c) % 3;
+}  // 0 = X, 1 = Y, 2 = Z
 
 // What a joint's position channels mean. Exporters disagree:
 //   AddToOffset:   local translation = OFFSET + channels (the common reading; CMU CC_Base root).
@@ -35,38 +39,41 @@ enum class PositionChannelMode { AddToOffset, ReplaceOffset, Auto };
 std::string_view to_string(PositionChannelMode mode);
 
 struct BVHJoint {
-    std::string             name;  // End Sites: "<parent name>_End"
-    int                     parent = -1;
-    motion::Vec3            offset;         // rest position in the parent's frame, file units
-    std::vector<BVHChannel> channels;       // in file order; always empty for End Sites
-    int                     first_channel = 0;  // column of channels[0] in a motion row
-    bool                    end_site      = false;
-    long                    line          = 0;  // 1-based line of the ROOT / JOINT / End Site keyword
+    std::string name;  // End Sites: "<parent name>_End"
+    int parent = -1;
+    motion::Vec3 offset;               // rest position in the parent's frame, file units
+    std::vector<BVHChannel> channels;  // in file order; always empty for End Sites
+    int first_channel = 0;             // column of channels[0] in a motion row
+    bool end_site     = false;
+    long line         = 0;  // 1-based line of the ROOT / JOINT / End Site keyword
 };
 
 // Resource bounds, checked before anything of that size is allocated. Change them per call.
 struct BVHLimits {
-    long      max_joints     = 10000;       // ROOT + JOINT + End Site blocks
+    long max_joints          = 10000;       // ROOT + JOINT + End Site blocks
+    int max_depth            = 1000;        // nesting levels below ROOT (the parser recurses per level)
     long long max_values     = 10'000'000;  // n_frames * n_channels
     long long max_file_bytes = 1LL << 30;   // read_bvh refuses larger files before reading them
 };
 
 struct BVHReadOptions {
     PositionChannelMode position_mode = PositionChannelMode::Auto;
-    BVHLimits           limits;
+    BVHLimits limits;
 };
 
 struct BVHFile {
-    std::string           source;  // the path or name errors refer to
+    std::string source;            // the path or name errors refer to
     std::vector<BVHJoint> joints;  // file (pre-)order: parents before children, End Sites included
-    int                   n_channels = 0;
-    int                   n_frames   = 0;
-    double                frame_time = 0;  // seconds per frame, > 0
-    std::vector<double>   values;          // [n_frames, n_channels], row = one MOTION line
+    int n_channels    = 0;
+    int n_frames      = 0;
+    double frame_time = 0;       // seconds per frame, > 0
+    std::vector<double> values;  // [n_frames, n_channels], row = one MOTION line
     // Never Auto once read: what Auto resolved to, or what the caller forced.
     PositionChannelMode position_mode = PositionChannelMode::AddToOffset;
 
-    double value(int frame, int channel) const { return values[static_cast<size_t>(frame) * n_channels + channel]; }
+    double value(int frame, int channel) const {
+        return values[static_cast<size_t>(frame) * n_channels + channel];
+    }
     // 1 / frame_time, snapped to the nearest integer when within 0.01 % of it (Frame Time 0.0333333
     // is 30 fps, 0.016667 is 60 fps), so frame counts after resampling come out as intended.
     double fps() const;

@@ -11,7 +11,9 @@ namespace phasefusion::io {
 namespace {
 
 // Values that would print as "-0.000000" print as "0.000000".
-double clean(double v, double half_ulp) { return std::abs(v) < half_ulp ? 0.0 : v; }
+double clean(double v, double half_ulp) {
+    return std::abs(v) < half_ulp ? 0.0 : v;
+}
 
 // The BVH that read_bvh(Auto) will read with bvh.position_mode.
 const BVHFile& unambiguous(const BVHFile& bvh, BVHFile& storage) {
@@ -19,7 +21,7 @@ const BVHFile& unambiguous(const BVHFile& bvh, BVHFile& storage) {
     PositionChannelMode other = bvh.position_mode == PositionChannelMode::AddToOffset
                                     ? PositionChannelMode::ReplaceOffset
                                     : PositionChannelMode::AddToOffset;
-    storage = with_position_mode(bvh, other);
+    storage                   = with_position_mode(bvh, other);
     PF_CHECK(infer_position_mode(storage) == storage.position_mode,
              "neither reading of the position channels survives a round trip; set the root OFFSET to 0");
     return storage;
@@ -29,14 +31,15 @@ const BVHFile& unambiguous(const BVHFile& bvh, BVHFile& storage) {
 
 std::string format_bvh(const BVHFile& input, const BVHWriteOptions& options) {
     validate_bvh(input);
-    PF_CHECK(options.decimals >= 1 && options.decimals <= 17, "decimals {} must be in [1, 17]", options.decimals);
-    BVHFile        storage;
-    const BVHFile& bvh  = unambiguous(input, storage);
-    const int      d    = options.decimals;
-    const double   half = 0.5 * std::pow(10.0, -d);
+    PF_CHECK(options.decimals >= 1 && options.decimals <= 17, "decimals {} must be in [1, 17]",
+             options.decimals);
+    BVHFile storage;
+    const BVHFile& bvh = unambiguous(input, storage);
+    const int d        = options.decimals;
+    const double half  = 0.5 * std::pow(10.0, -d);
 
     fmt::memory_buffer out;
-    auto               indent = [&](int depth) {
+    auto indent = [&](int depth) {
         for (int i = 0; i < depth; ++i) out.push_back('\t');
     };
     auto write_offset = [&](const motion::Vec3& o, int depth) {
@@ -62,7 +65,8 @@ std::string format_bvh(const BVHFile& input, const BVHWriteOptions& options) {
         if (joint.end_site)
             fmt::format_to(std::back_inserter(out), "End Site\n");
         else
-            fmt::format_to(std::back_inserter(out), "{} {}\n", joint.parent < 0 ? "ROOT" : "JOINT", joint.name);
+            fmt::format_to(std::back_inserter(out), "{} {}\n", joint.parent < 0 ? "ROOT" : "JOINT",
+                           joint.name);
         indent(depth[j]);
         fmt::format_to(std::back_inserter(out), "{{\n");
         write_offset(joint.offset, depth[j] + 1);
@@ -79,7 +83,8 @@ std::string format_bvh(const BVHFile& input, const BVHWriteOptions& options) {
         out.push_back('\n');
     }
 
-    fmt::format_to(std::back_inserter(out), "MOTION\nFrames: {}\nFrame Time: {:.9g}\n", bvh.n_frames, bvh.frame_time);
+    fmt::format_to(std::back_inserter(out), "MOTION\nFrames: {}\nFrame Time: {:.9g}\n", bvh.n_frames,
+                   bvh.frame_time);
     for (int f = 0; f < bvh.n_frames; ++f) {
         for (int c = 0; c < bvh.n_channels; ++c) {
             if (c > 0) out.push_back(' ');

@@ -13,22 +13,23 @@ namespace phasefusion::io {
 namespace {
 
 constexpr std::array<std::string_view, kSmplJointCount> kSmplNames = {
-    "pelvis",   "L_hip",    "R_hip",      "spine1",     "L_knee",  "R_knee",  "spine2",  "L_ankle",
-    "R_ankle",  "spine3",   "L_foot",     "R_foot",     "neck",    "L_collar", "R_collar", "head",
+    "pelvis",     "L_hip",      "R_hip",   "spine1",  "L_knee",  "R_knee",   "spine2",   "L_ankle",
+    "R_ankle",    "spine3",     "L_foot",  "R_foot",  "neck",    "L_collar", "R_collar", "head",
     "L_shoulder", "R_shoulder", "L_elbow", "R_elbow", "L_wrist", "R_wrist"};
 
-constexpr std::array<int, kSmplJointCount> kSmplParents = {-1, 0,  0,  0,  1,  2,  3,  4,  5,  6,  7,
-                                                           8,  9,  9,  9,  12, 13, 14, 16, 17, 18, 19};
+constexpr std::array<int, kSmplJointCount> kSmplParents = {-1, 0, 0, 0, 1,  2,  3,  4,  5,  6,  7,
+                                                           8,  9, 9, 9, 12, 13, 14, 16, 17, 18, 19};
 
 bool iequals(std::string_view a, std::string_view b) {
     return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-               return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+               return std::tolower(static_cast<unsigned char>(x)) ==
+                      std::tolower(static_cast<unsigned char>(y));
            });
 }
 
 std::vector<std::string_view> split_words(std::string_view line) {
     std::vector<std::string_view> words;
-    size_t                        i = 0;
+    size_t i = 0;
     while (i < line.size()) {
         while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
         size_t start = i;
@@ -46,15 +47,15 @@ int smpl_index(std::string_view name) {
 
 std::optional<AxisDirection> parse_axis(std::string_view text) {
     if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-    for (AxisDirection a : {AxisDirection::PosX, AxisDirection::NegX, AxisDirection::PosY, AxisDirection::NegY,
-                            AxisDirection::PosZ, AxisDirection::NegZ})
+    for (AxisDirection a : {AxisDirection::PosX, AxisDirection::NegX, AxisDirection::PosY,
+                            AxisDirection::NegY, AxisDirection::PosZ, AxisDirection::NegZ})
         if (iequals(to_string(a), text)) return a;
     return std::nullopt;
 }
 
 motion::Vec3 axis_vector(AxisDirection a) {
-    double       s = (static_cast<int>(a) % 2 == 0) ? 1.0 : -1.0;
-    int          i = static_cast<int>(a) / 2;
+    double s = (static_cast<int>(a) % 2 == 0) ? 1.0 : -1.0;
+    int i    = static_cast<int>(a) / 2;
     motion::Vec3 v;
     (i == 0 ? v.x : i == 1 ? v.y : v.z) = s;
     return v;
@@ -66,7 +67,7 @@ struct Entry {
     Entry(std::string_view target_, std::string_view a_, std::string_view b_, double t_)
         : target(target_), a(a_), b(b_), t(t_) {}
     std::string_view target, a, b;
-    double           t = 0;
+    double t = 0;
 };
 
 RigMap make_map(std::string name, double metres_per_unit, std::initializer_list<Entry> entries) {
@@ -117,29 +118,19 @@ const std::vector<RigMap>& builtin_maps() {
         // CC_Base: Hip-Waist 7.9, -Spine01 12.5, -Spine02 27.2, -NeckTwist01 54.6 cm: Spine01 (0.23) and
         // Spine02 (0.50) are spine1/spine2; spine3 is a fifth of the way up Spine02-NeckTwist01 (0.60).
         // The thighs hang from CC_Base_Pelvis, which coincides with CC_Base_Hip.
-        out.push_back(make_map("cc_base", 0.01,
-                               {{"pelvis", "CC_Base_Pelvis"},
-                                {"L_hip", "CC_Base_L_Thigh"},
-                                {"R_hip", "CC_Base_R_Thigh"},
-                                {"spine1", "CC_Base_Spine01"},
-                                {"L_knee", "CC_Base_L_Calf"},
-                                {"R_knee", "CC_Base_R_Calf"},
-                                {"spine2", "CC_Base_Spine02"},
-                                {"L_ankle", "CC_Base_L_Foot"},
-                                {"R_ankle", "CC_Base_R_Foot"},
-                                {"spine3", "CC_Base_Spine02", "CC_Base_NeckTwist01", 0.2},
-                                {"L_foot", "CC_Base_L_ToeBase"},
-                                {"R_foot", "CC_Base_R_ToeBase"},
-                                {"neck", "CC_Base_NeckTwist01"},
-                                {"L_collar", "CC_Base_L_Clavicle"},
-                                {"R_collar", "CC_Base_R_Clavicle"},
-                                {"head", "CC_Base_Head"},
-                                {"L_shoulder", "CC_Base_L_Upperarm"},
-                                {"R_shoulder", "CC_Base_R_Upperarm"},
-                                {"L_elbow", "CC_Base_L_Forearm"},
-                                {"R_elbow", "CC_Base_R_Forearm"},
-                                {"L_wrist", "CC_Base_L_Hand"},
-                                {"R_wrist", "CC_Base_R_Hand"}}));
+        out.push_back(make_map(
+            "cc_base", 0.01,
+            {{"pelvis", "CC_Base_Pelvis"},         {"L_hip", "CC_Base_L_Thigh"},
+             {"R_hip", "CC_Base_R_Thigh"},         {"spine1", "CC_Base_Spine01"},
+             {"L_knee", "CC_Base_L_Calf"},         {"R_knee", "CC_Base_R_Calf"},
+             {"spine2", "CC_Base_Spine02"},        {"L_ankle", "CC_Base_L_Foot"},
+             {"R_ankle", "CC_Base_R_Foot"},        {"spine3", "CC_Base_Spine02", "CC_Base_NeckTwist01", 0.2},
+             {"L_foot", "CC_Base_L_ToeBase"},      {"R_foot", "CC_Base_R_ToeBase"},
+             {"neck", "CC_Base_NeckTwist01"},      {"L_collar", "CC_Base_L_Clavicle"},
+             {"R_collar", "CC_Base_R_Clavicle"},   {"head", "CC_Base_Head"},
+             {"L_shoulder", "CC_Base_L_Upperarm"}, {"R_shoulder", "CC_Base_R_Upperarm"},
+             {"L_elbow", "CC_Base_L_Forearm"},     {"R_elbow", "CC_Base_R_Forearm"},
+             {"L_wrist", "CC_Base_L_Hand"},        {"R_wrist", "CC_Base_R_Hand"}}));
         // cgspeed CMU: LowerBack sits on Hips, and Neck and LeftShoulder on Spine1 (zero OFFSETs), so
         // spine1, neck and the collars are lerps that keep every SMPL bone at a non-zero length.
         out.push_back(make_map("cmu", 0.0254 / 0.45,
@@ -165,29 +156,16 @@ const std::vector<RigMap>& builtin_maps() {
                                 {"R_elbow", "RightForeArm"},
                                 {"L_wrist", "LeftHand"},
                                 {"R_wrist", "RightHand"}}));
-        out.push_back(make_map("mixamo", 0.01,
-                               {{"pelvis", "Hips"},
-                                {"L_hip", "LeftUpLeg"},
-                                {"R_hip", "RightUpLeg"},
-                                {"spine1", "Spine"},
-                                {"L_knee", "LeftLeg"},
-                                {"R_knee", "RightLeg"},
-                                {"spine2", "Spine1"},
-                                {"L_ankle", "LeftFoot"},
-                                {"R_ankle", "RightFoot"},
-                                {"spine3", "Spine2"},
-                                {"L_foot", "LeftToeBase"},
-                                {"R_foot", "RightToeBase"},
-                                {"neck", "Neck"},
-                                {"L_collar", "LeftShoulder"},
-                                {"R_collar", "RightShoulder"},
-                                {"head", "Head"},
-                                {"L_shoulder", "LeftArm"},
-                                {"R_shoulder", "RightArm"},
-                                {"L_elbow", "LeftForeArm"},
-                                {"R_elbow", "RightForeArm"},
-                                {"L_wrist", "LeftHand"},
-                                {"R_wrist", "RightHand"}}));
+        out.push_back(
+            make_map("mixamo", 0.01,
+                     {{"pelvis", "Hips"},         {"L_hip", "LeftUpLeg"},       {"R_hip", "RightUpLeg"},
+                      {"spine1", "Spine"},        {"L_knee", "LeftLeg"},        {"R_knee", "RightLeg"},
+                      {"spine2", "Spine1"},       {"L_ankle", "LeftFoot"},      {"R_ankle", "RightFoot"},
+                      {"spine3", "Spine2"},       {"L_foot", "LeftToeBase"},    {"R_foot", "RightToeBase"},
+                      {"neck", "Neck"},           {"L_collar", "LeftShoulder"}, {"R_collar", "RightShoulder"},
+                      {"head", "Head"},           {"L_shoulder", "LeftArm"},    {"R_shoulder", "RightArm"},
+                      {"L_elbow", "LeftForeArm"}, {"R_elbow", "RightForeArm"},  {"L_wrist", "LeftHand"},
+                      {"R_wrist", "RightHand"}}));
         return out;
     }();
     return maps;
@@ -199,8 +177,8 @@ int find_source_joint(const motion::SkeletonHierarchy& skeleton, std::string_vie
     int exact = skeleton.find(name);
     if (exact >= 0) return exact;
     for (int j = 0; j < skeleton.n_joints(); ++j) {
-        std::string_view n     = skeleton.names[j];
-        size_t           colon = n.rfind(':');
+        std::string_view n = skeleton.names[j];
+        size_t colon       = n.rfind(':');
         if (colon != std::string_view::npos && n.substr(colon + 1) == name) return j;
     }
     return -1;
@@ -215,8 +193,12 @@ std::string join_limited(const std::vector<std::string>& names, size_t limit) {
 
 }  // namespace
 
-const std::array<std::string_view, kSmplJointCount>& smpl_joint_names() { return kSmplNames; }
-const std::array<int, kSmplJointCount>&              smpl_parents() { return kSmplParents; }
+const std::array<std::string_view, kSmplJointCount>& smpl_joint_names() {
+    return kSmplNames;
+}
+const std::array<int, kSmplJointCount>& smpl_parents() {
+    return kSmplParents;
+}
 
 std::string_view to_string(AxisDirection axis) {
     constexpr std::array<std::string_view, 6> names = {"x", "-x", "y", "-y", "z", "-z"};
@@ -253,8 +235,8 @@ RigMap parse_rig_map(std::string_view text, const std::string& source) {
     map.origin = source;
     map.name   = std::filesystem::path(source).stem().string();
     std::array<bool, kSmplJointCount> seen{};
-    bool                              have_forward = false, have_scale = false;
-    long                              line_no      = 0;
+    bool have_forward = false, have_scale = false;
+    long line_no = 0;
     for (size_t start = 0; start < text.size();) {
         size_t end = text.find('\n', start);
         if (end == std::string_view::npos) end = text.size();
@@ -265,7 +247,7 @@ RigMap parse_rig_map(std::string_view text, const std::string& source) {
         std::vector<std::string_view> w = split_words(line);
         if (w.empty()) continue;
         const Where where{source, line_no, ""};
-        const auto  key = w[0];
+        const auto key = w[0];
         if (key == "name" || key == "units" || key == "scale" || key == "up" || key == "forward") {
             PF_EXPECT_INPUT(w.size() == 2, where, "'{}' takes one value, found {}", key, w.size() - 1);
             if (key == "name") {
@@ -274,8 +256,10 @@ RigMap parse_rig_map(std::string_view text, const std::string& source) {
                 PF_EXPECT_INPUT(!have_scale, where, "units/scale given twice: keep one");
                 if (key == "units") {
                     auto m = parse_length_unit(w[1]);
-                    PF_EXPECT_INPUT(m.has_value(), where, "unknown unit '{}': expected m, cm, mm, inch or ft "
-                                    "(or 'scale METRES_PER_UNIT')", w[1]);
+                    PF_EXPECT_INPUT(m.has_value(), where,
+                                    "unknown unit '{}': expected m, cm, mm, inch or ft "
+                                    "(or 'scale METRES_PER_UNIT')",
+                                    w[1]);
                     map.metres_per_unit = *m;
                 } else {
                     map.metres_per_unit = parse_double(w[1], where, 1e-9, 1e9);
@@ -283,17 +267,19 @@ RigMap parse_rig_map(std::string_view text, const std::string& source) {
                 have_scale = true;
             } else {
                 auto a = parse_axis(w[1]);
-                PF_EXPECT_INPUT(a.has_value(), where, "'{}' must be x, y, z, -x, -y or -z, found '{}'", key, w[1]);
+                PF_EXPECT_INPUT(a.has_value(), where, "'{}' must be x, y, z, -x, -y or -z, found '{}'", key,
+                                w[1]);
                 (key == "up" ? map.up : map.forward) = *a;
                 if (key == "forward") have_forward = true;
             }
             continue;
         }
         int target = smpl_index(key);
-        PF_EXPECT_INPUT(target >= 0, where,
-                        "unknown target joint or setting '{}': expected one of name, units, scale, up, forward or "
-                        "an SMPL joint ({})",
-                        key, join_limited(std::vector<std::string>(kSmplNames.begin(), kSmplNames.end()), 22));
+        PF_EXPECT_INPUT(
+            target >= 0, where,
+            "unknown target joint or setting '{}': expected one of name, units, scale, up, forward or "
+            "an SMPL joint ({})",
+            key, join_limited(std::vector<std::string>(kSmplNames.begin(), kSmplNames.end()), 22));
         PF_EXPECT_INPUT(!seen[target], where, "'{}' is mapped twice", kSmplNames[target]);
         seen[target] = true;
         RigSource& s = map.joints[target];
@@ -304,7 +290,8 @@ RigMap parse_rig_map(std::string_view text, const std::string& source) {
             s.b = std::string(w[3]);
             s.t = parse_double(w[4], where, 0.0, 1.0);
         } else {
-            PF_EXPECT_INPUT(w.size() == 2, where, "write '{} JOINT' or '{} lerp JOINT_A JOINT_B T'", key, key);
+            PF_EXPECT_INPUT(w.size() == 2, where, "write '{} JOINT' or '{} lerp JOINT_A JOINT_B T'", key,
+                            key);
             s.a = std::string(w[1]);
         }
     }
@@ -317,16 +304,18 @@ RigMap parse_rig_map(std::string_view text, const std::string& source) {
                     "the map does not say where {} come from: add a line 'TARGET SOURCE_JOINT' for each",
                     join_limited(missing, 22));
     PF_EXPECT_INPUT(std::abs(motion::dot(axis_vector(map.up), axis_vector(map.forward))) < 0.5,
-                    (Where{source, 0, ""}), "up ({}) and forward ({}) must be different axes", to_string(map.up),
-                    to_string(map.forward));
+                    (Where{source, 0, ""}), "up ({}) and forward ({}) must be different axes",
+                    to_string(map.up), to_string(map.forward));
     return map;
 }
 
-RigMap read_rig_map(const std::filesystem::path& path) { return parse_rig_map(read_file(path), path.string()); }
+RigMap read_rig_map(const std::filesystem::path& path) {
+    return parse_rig_map(read_file(path), path.string());
+}
 
 std::vector<std::string> missing_joints(const RigMap& map, const motion::SkeletonHierarchy& skeleton) {
     std::vector<std::string> missing;
-    auto                     need = [&](const std::string& name) {
+    auto need = [&](const std::string& name) {
         if (!name.empty() && find_source_joint(skeleton, name) < 0 &&
             std::find(missing.begin(), missing.end(), name) == missing.end())
             missing.push_back(name);
@@ -348,15 +337,17 @@ RigMap select_rig_map(std::string_view rig, const BVHFile& bvh) {
         return read_rig_map(std::filesystem::path(rig));
     }
     motion::SkeletonHierarchy skeleton = bvh_skeleton(bvh, false);
-    std::string               report;
+    std::string report;
     for (const RigMap& m : builtin_maps()) {
         std::vector<std::string> missing = missing_joints(m, skeleton);
         if (missing.empty()) return m;
-        report += fmt::format("{}{}: missing {}", report.empty() ? "" : "; ", m.name, join_limited(missing, 4));
+        report +=
+            fmt::format("{}{}: missing {}", report.empty() ? "" : "; ", m.name, join_limited(missing, 4));
     }
-    PF_FAIL_INPUT((Where{bvh.source, bvh.joints.empty() ? 0 : bvh.joints[0].line, ""}),
-                  "unknown rig: no built-in map fits this skeleton (root '{}'; {}): pass --rig NAME or a map file",
-                  bvh.joints.empty() ? "" : bvh.joints[0].name, report);
+    PF_FAIL_INPUT(
+        (Where{bvh.source, bvh.joints.empty() ? 0 : bvh.joints[0].line, ""}),
+        "unknown rig: no built-in map fits this skeleton (root '{}'; {}): pass --rig NAME or a map file",
+        bvh.joints.empty() ? "" : bvh.joints[0].name, report);
 }
 
 ResolvedRigMap resolve_rig_map(const RigMap& map, const motion::SkeletonHierarchy& skeleton,
@@ -368,10 +359,10 @@ ResolvedRigMap resolve_rig_map(const RigMap& map, const motion::SkeletonHierarch
         const RigSource& s = map.joints[i];
         // A map file's line is where to fix a wrong name; for built-in maps it is the BVH.
         const Where where = s.line > 0 ? Where{map.origin, s.line, ""} : Where{source, 0, ""};
-        auto        find  = [&](const std::string& name) {
+        auto find         = [&](const std::string& name) {
             int j = find_source_joint(skeleton, name);
-            PF_EXPECT_INPUT(j >= 0, where, "rig map '{}': {} needs joint '{}', which {} does not have{}", map.name,
-                            kSmplNames[i], name, source,
+            PF_EXPECT_INPUT(j >= 0, where, "rig map '{}': {} needs joint '{}', which {} does not have{}",
+                                    map.name, kSmplNames[i], name, source,
                             map.origin == "built-in" ? " (pass --rig NAME or a map file)" : "");
             return j;
         };
@@ -382,44 +373,47 @@ ResolvedRigMap resolve_rig_map(const RigMap& map, const motion::SkeletonHierarch
 
     const motion::Vec3 up = axis_vector(map.up), forward = axis_vector(map.forward);
     PF_EXPECT_INPUT(std::abs(motion::dot(up, forward)) < 0.5, (Where{map.origin, 0, ""}),
-                    "rig map '{}': up ({}) and forward ({}) must be different axes", map.name, to_string(map.up),
-                    to_string(map.forward));
+                    "rig map '{}': up ({}) and forward ({}) must be different axes", map.name,
+                    to_string(map.up), to_string(map.forward));
     const motion::Vec3 left = motion::cross(up, forward);
-    r.to_target             = {{{left.x, left.y, left.z}, {up.x, up.y, up.z}, {forward.x, forward.y, forward.z}}};
+    r.to_target = {{{left.x, left.y, left.z}, {up.x, up.y, up.z}, {forward.x, forward.y, forward.z}}};
 
     // Zero-length SMPL bones in the rest pose stay zero in every frame (both ends ride the same source
     // joint), and HumanML3D's IK divides by bone length.
-    motion::JointPositions rest = rest_positions(skeleton);
-    motion::JointPositions mapped =
-        apply_rig_map(r, rest);  // metres
-    double extent = 0;
-    for (int i = 0; i < kSmplJointCount; ++i) extent = std::max(extent, motion::norm(mapped.at(0, i) - mapped.at(0, 0)));
+    motion::JointPositions rest   = rest_positions(skeleton);
+    motion::JointPositions mapped = apply_rig_map(r, rest);  // metres
+    double extent                 = 0;
+    for (int i = 0; i < kSmplJointCount; ++i)
+        extent = std::max(extent, motion::norm(mapped.at(0, i) - mapped.at(0, 0)));
     for (int i = 1; i < kSmplJointCount; ++i) {
         const int p = kSmplParents[i];
         if (motion::norm(mapped.at(0, i) - mapped.at(0, p)) > 1e-6 * std::max(extent, 1e-9)) continue;
-        const RigSource& s     = map.joints[i];
-        const Where      where = s.line > 0 ? Where{map.origin, s.line, ""} : Where{source, 0, ""};
-        PF_FAIL_INPUT(where,
-                      "rig map '{}': {} and its parent {} fall on the same point of the skeleton ({} and {}): map "
-                      "one of them with 'lerp' so the bone between them has a length",
-                      map.name, kSmplNames[i], kSmplNames[p], map.joints[i].a, map.joints[p].a);
+        const RigSource& s = map.joints[i];
+        const Where where  = s.line > 0 ? Where{map.origin, s.line, ""} : Where{source, 0, ""};
+        PF_FAIL_INPUT(
+            where,
+            "rig map '{}': {} and its parent {} fall on the same point of the skeleton ({} and {}): map "
+            "one of them with 'lerp' so the bone between them has a length",
+            map.name, kSmplNames[i], kSmplNames[p], map.joints[i].a, map.joints[p].a);
     }
     return r;
 }
 
 motion::JointPositions apply_rig_map(const ResolvedRigMap& rig, const motion::JointPositions& source) {
     motion::JointPositions out(source.n_frames, kSmplJointCount);
-    const motion::Mat3&    m     = rig.to_target;
-    const double           scale = rig.map.metres_per_unit;
+    const motion::Mat3& m = rig.to_target;
+    const double scale    = rig.map.metres_per_unit;
     for (int t = 0; t < source.n_frames; ++t) {
         for (int i = 0; i < kSmplJointCount; ++i) {
-            PF_CHECK(rig.a[i] < source.n_joints && rig.b[i] < source.n_joints, "map bound to another skeleton");
+            PF_CHECK(rig.a[i] < source.n_joints && rig.b[i] < source.n_joints,
+                     "map bound to another skeleton");
             motion::Vec3 p = source.at(t, rig.a[i]);
             if (rig.b[i] >= 0) p = p + (source.at(t, rig.b[i]) - p) * rig.t[i];
             p = p * scale;
-            out.set(t, i,
-                    {m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z, m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z,
-                     m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z});
+            out.set(
+                t, i,
+                {m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z, m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z,
+                 m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z});
         }
     }
     return out;

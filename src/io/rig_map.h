@@ -33,16 +33,16 @@ std::string_view to_string(AxisDirection axis);  // "x", "-x", ...
 struct RigSource {
     std::string a;
     std::string b;  // empty: the joint is `a` itself
-    double      t    = 0;
-    long        line = 0;  // map-file line, 0 for built-in maps
+    double t  = 0;
+    long line = 0;  // map-file line, 0 for built-in maps
 };
 
 struct RigMap {
-    std::string                             name;    // "bandai", or the map file's `name`
-    std::string                             origin;  // "built-in" or the map file path
+    std::string name;    // "bandai", or the map file's `name`
+    std::string origin;  // "built-in" or the map file path
     std::array<RigSource, kSmplJointCount> joints;
-    double                                  metres_per_unit = 0.01;  // the source's length unit
-    AxisDirection                           up              = AxisDirection::PosY;
+    double metres_per_unit = 0.01;  // the source's length unit
+    AxisDirection up       = AxisDirection::PosY;
     // The way the subject faces in the source frame (so that up x forward is its left).
     AxisDirection forward = AxisDirection::PosZ;
 };
@@ -84,11 +84,11 @@ RigMap select_rig_map(std::string_view rig, const BVHFile& bvh);
 
 // A map bound to one skeleton's joint indices.
 struct ResolvedRigMap {
-    RigMap                               map;
-    std::array<int, kSmplJointCount>    a{};
-    std::array<int, kSmplJointCount>    b{};  // -1 for single-joint targets
+    RigMap map;
+    std::array<int, kSmplJointCount> a{};
+    std::array<int, kSmplJointCount> b{};  // -1 for single-joint targets
     std::array<double, kSmplJointCount> t{};
-    motion::Mat3                         to_target{};  // source axes -> (left, up, forward), no scale
+    motion::Mat3 to_target{};  // source axes -> (left, up, forward), no scale
 };
 
 // Throws BadInput naming `source` (the BVH) or the map file line when a joint is missing, or when

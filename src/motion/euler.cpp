@@ -30,12 +30,18 @@ std::optional<EulerOrder> parse_euler_order(std::string_view axes) {
 
 std::string_view to_string(EulerOrder order) {
     switch (order) {
-        case EulerOrder::XYZ: return "XYZ";
-        case EulerOrder::XZY: return "XZY";
-        case EulerOrder::YXZ: return "YXZ";
-        case EulerOrder::YZX: return "YZX";
-        case EulerOrder::ZXY: return "ZXY";
-        case EulerOrder::ZYX: return "ZYX";
+        case EulerOrder::XYZ:
+            return "XYZ";
+        case EulerOrder::XZY:
+            return "XZY";
+        case EulerOrder::YXZ:
+            return "YXZ";
+        case EulerOrder::YZX:
+            return "YZX";
+        case EulerOrder::ZXY:
+            return "ZXY";
+        case EulerOrder::ZYX:
+            return "ZYX";
     }
     return "?";
 }
@@ -47,7 +53,7 @@ std::array<int, 3> euler_axes(EulerOrder order) {
 
 Quat axis_rotation(int axis, double degrees) {
     double half = 0.5 * degrees * kDegToRad;
-    Quat   q{std::cos(half), 0, 0, 0};
+    Quat q{std::cos(half), 0, 0, 0};
     double s = std::sin(half);
     if (axis == 0) q.x = s;
     if (axis == 1) q.y = s;
@@ -70,10 +76,10 @@ std::array<double, 3> matrix_to_euler(EulerOrder order, const Mat3& m) {
     // an odd one: R[i][k] = s sin b, (R[i][i], R[i][j]) = cos b (cos c, -s sin c) and
     // (R[j][k], R[k][k]) = cos b (-s sin a, cos a).
     std::array<int, 3> ax = euler_axes(order);
-    const int          i = ax[0], j = ax[1], k = ax[2];
-    const double       s      = ((j - i + 3) % 3 == 1) ? 1.0 : -1.0;
-    const double       cos_b  = std::hypot(m[i][i], m[i][j]);
-    const double       b      = std::atan2(s * m[i][k], cos_b);
+    const int i = ax[0], j = ax[1], k = ax[2];
+    const double s     = ((j - i + 3) % 3 == 1) ? 1.0 : -1.0;
+    const double cos_b = std::hypot(m[i][i], m[i][j]);
+    const double b     = std::atan2(s * m[i][k], cos_b);
     // Near gimbal lock the a-terms are cos b times noise; a = 0 there, and c below absorbs the rest.
     const double a = cos_b > 1e-9 ? std::atan2(-s * m[j][k], m[k][k]) : 0.0;
     // c from M = Ri(a)^T R = Rj(b) Rk(c), whose row j is row j of Rk(c): (M[j][i], M[j][j]) =

@@ -14,12 +14,12 @@ namespace phasefusion::motion {
 // (positive = counter-clockwise looking down the axis towards the origin).
 enum class EulerOrder { XYZ, XZY, YXZ, YZX, ZXY, ZYX };
 
-inline constexpr std::array<EulerOrder, 6> kAllEulerOrders = {EulerOrder::XYZ, EulerOrder::XZY, EulerOrder::YXZ,
-                                                              EulerOrder::YZX, EulerOrder::ZXY, EulerOrder::ZYX};
+inline constexpr std::array<EulerOrder, 6> kAllEulerOrders = {
+    EulerOrder::XYZ, EulerOrder::XZY, EulerOrder::YXZ, EulerOrder::YZX, EulerOrder::ZXY, EulerOrder::ZYX};
 
 // "ZXY" (case-insensitive) -> EulerOrder; nullopt unless it is a permutation of X, Y, Z.
 std::optional<EulerOrder> parse_euler_order(std::string_view axes);
-std::string_view          to_string(EulerOrder order);
+std::string_view to_string(EulerOrder order);
 // The three axes in channel order, 0 = X, 1 = Y, 2 = Z.
 std::array<int, 3> euler_axes(EulerOrder order);
 

@@ -26,14 +26,14 @@ int resampled_frame_count(int n_frames, double source_fps, double target_fps) {
 }
 
 JointPositions resample_linear(const JointPositions& positions, double source_fps, double target_fps) {
-    const int      n_out = resampled_frame_count(positions.n_frames, source_fps, target_fps);
+    const int n_out = resampled_frame_count(positions.n_frames, source_fps, target_fps);
     JointPositions out(n_out, positions.n_joints);
-    const double   step = source_fps / target_fps;
+    const double step = source_fps / target_fps;
     for (int k = 0; k < n_out; ++k) {
-        double s  = k * step;
-        int    t0 = std::min(static_cast<int>(std::floor(s + 1e-9)), positions.n_frames - 1);
-        int    t1 = std::min(t0 + 1, positions.n_frames - 1);
-        double w  = std::clamp(s - t0, 0.0, 1.0);
+        double s = k * step;
+        int t0   = std::min(static_cast<int>(std::floor(s + 1e-9)), positions.n_frames - 1);
+        int t1   = std::min(t0 + 1, positions.n_frames - 1);
+        double w = std::clamp(s - t0, 0.0, 1.0);
         if (w < 1e-9) w = 0;  // hit source frames exactly, so 60 -> 30 fps copies every other frame
         for (int j = 0; j < positions.n_joints; ++j)
             out.set(k, j, positions.at(t0, j) * (1 - w) + positions.at(t1, j) * w);

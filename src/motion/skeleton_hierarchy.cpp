@@ -11,8 +11,8 @@ int SkeletonHierarchy::find(std::string_view name) const {
 }
 
 void SkeletonHierarchy::validate() const {
-    PF_CHECK(names.size() == parents.size() && offsets.size() == parents.size(), "{} names, {} parents, {} offsets",
-             names.size(), parents.size(), offsets.size());
+    PF_CHECK(names.size() == parents.size() && offsets.size() == parents.size(),
+             "{} names, {} parents, {} offsets", names.size(), parents.size(), offsets.size());
     for (int j = 0; j < n_joints(); ++j) {
         if (j == 0) PF_CHECK(parents[0] == -1, "joint 0 must be the root, has parent {}", parents[0]);
         if (j > 0) PF_CHECK(parents[j] >= 0 && parents[j] < j, "joint {} has parent {}", j, parents[j]);
@@ -49,7 +49,7 @@ FKResult forward_kinematics(const SkeletonHierarchy& skeleton, const LocalMotion
     for (int t = 0; t < local.n_frames; ++t) {
         for (int j = 0; j < local.n_joints; ++j) {
             const size_t i = local.index(t, j);
-            const int    p = skeleton.parents[j];
+            const int p    = skeleton.parents[j];
             if (p < 0) {
                 global[i] = local.rotations[i];
                 out.positions.set(t, j, local.translations[i]);

@@ -14,8 +14,8 @@ namespace phasefusion::motion {
 // Offsets are each joint's rest position in its parent's frame, in the source's units.
 struct SkeletonHierarchy {
     std::vector<std::string> names;
-    std::vector<int>         parents;
-    std::vector<Vec3>        offsets;
+    std::vector<int> parents;
+    std::vector<Vec3> offsets;
 
     int n_joints() const { return static_cast<int>(parents.size()); }
     // Index of the joint called `name`, -1 if there is none.
@@ -28,8 +28,8 @@ struct SkeletonHierarchy {
 // Per-frame local transforms: joint j's origin in its parent's frame (the root's in world) and its
 // local rotation, so that G_j = G_parent * R_j and P_j = P_parent + G_parent * t_j.
 struct LocalMotion {
-    int               n_frames = 0;
-    int               n_joints = 0;
+    int n_frames = 0;
+    int n_joints = 0;
     std::vector<Vec3> translations;  // [n_frames, n_joints]
     std::vector<Quat> rotations;     // [n_frames, n_joints], unit quaternions
 
@@ -49,7 +49,7 @@ LocalMotion make_local_motion(const SkeletonHierarchy& skeleton, const std::vect
                               const std::vector<Quat>& local_rotations);  // [T], [T, J]
 
 struct FKResult {
-    JointPositions    positions;         // [n_frames, n_joints, 3], world, the source's units and axes
+    JointPositions positions;            // [n_frames, n_joints, 3], world, the source's units and axes
     std::vector<Quat> global_rotations;  // [n_frames, n_joints] when asked for, else empty
 };
 

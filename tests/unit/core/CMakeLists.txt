@@ -1,1 +1,1 @@
-# tests for core
+pf_add_test_executable(test_core unit atomic_file_test.cpp error_test.cpp parse_test.cpp)
