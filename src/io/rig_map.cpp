@@ -166,6 +166,13 @@ const std::vector<RigMap>& builtin_maps() {
                       {"head", "Head"},           {"L_shoulder", "LeftArm"},    {"R_shoulder", "RightArm"},
                       {"L_elbow", "LeftForeArm"}, {"R_elbow", "RightForeArm"},  {"L_wrist", "LeftHand"},
                       {"R_wrist", "RightHand"}}));
+        // Our own export (phasefusion export): the 22 SMPL joints under their own names, cm.
+        RigMap smpl;
+        smpl.name            = "smpl";
+        smpl.origin          = "built-in";
+        smpl.metres_per_unit = 0.01;
+        for (int i = 0; i < kSmplJointCount; ++i) smpl.joints[i] = RigSource{std::string(kSmplNames[i]), "", 0, 0};
+        out.push_back(std::move(smpl));
         return out;
     }();
     return maps;
