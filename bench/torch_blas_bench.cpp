@@ -16,7 +16,7 @@ namespace {
 
 // The shared objects mapped into this process whose names say BLAS.
 std::vector<std::string> loaded_blas_libraries() {
-    std::ifstream            maps("/proc/self/maps");
+    std::ifstream maps("/proc/self/maps");
     std::vector<std::string> libs;
     for (std::string line; std::getline(maps, line);) {
         auto slash = line.find('/');
@@ -35,7 +35,7 @@ std::vector<std::string> loaded_blas_libraries() {
 int main(int argc, char** argv) {
     phasefusion::ensure_runtime_environment(argc, argv);
     torch::NoGradGuard no_grad;
-    int                threads = phasefusion::runtime_threads();
+    int threads = phasefusion::runtime_threads();
     torch::set_num_threads(threads);
     torch::manual_seed(0);
 
@@ -49,7 +49,8 @@ int main(int argc, char** argv) {
         for (int rep = 0; rep < 7; ++rep) {
             auto t0 = std::chrono::steady_clock::now();
             c       = torch::mm(a, b);
-            ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+            ms.push_back(
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         }
         std::sort(ms.begin(), ms.end());
         double median = ms[ms.size() / 2];
@@ -58,7 +59,7 @@ int main(int argc, char** argv) {
                          {"p90_ms", ms[ms.size() * 9 / 10]},
                          {"gflops", 2.0 * n * n * n / (median * 1e6)}});
     }
-    out["cases"] = cases;
+    out["cases"]        = cases;
     nlohmann::json libs = nlohmann::json::array();
     for (const auto& l : loaded_blas_libraries()) libs.push_back(l);
     out["blas_libraries"] = libs;

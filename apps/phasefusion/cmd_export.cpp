@@ -13,7 +13,7 @@ namespace phasefusion::cli {
 RunFn setup_export(CLI::App& app) {
     struct Options {
         std::string in, out, skeleton = "t2m", units = "cm";
-        double      fps = 0;
+        double fps = 0;
     };
     auto o = std::make_shared<Options>();
     app.add_option("--in", o->in, "Features npy [T, 263|251] or joint positions npy [T, J, 3]")->required();
@@ -21,9 +21,11 @@ RunFn setup_export(CLI::App& app) {
     app.add_option("--skeleton", o->skeleton, "Skeleton: t2m or kit")->capture_default_str();
     app.add_option("--fps", o->fps, "Frame rate of the motion (default: the skeleton's, 20 for t2m)")
         ->check(CLI::Range(1.0, 1000.0));
-    app.add_option("--units", o->units, "BVH length unit: cm or m")->capture_default_str()->check(CLI::IsMember({"cm", "m"}));
+    app.add_option("--units", o->units, "BVH length unit: cm or m")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"cm", "m"}));
     return [o]() {
-        const auto&  sk     = motion::skeleton_by_name(o->skeleton);
+        const auto& sk       = motion::skeleton_by_name(o->skeleton);
         io::NpyHeader header = io::read_npy_header(o->in);
         motion::JointPositions joints;
         if (header.shape.size() == 2) {
@@ -37,8 +39,16 @@ RunFn setup_export(CLI::App& app) {
         io::JointsToBVHOptions options;
         options.fps             = o->fps > 0 ? o->fps : sk.fps;
         options.units_per_metre = o->units == "cm" ? 100.0 : 1.0;
-        io::write_bvh(o->out, io::joints_to_bvh(joints, sk, options));
-        log::info("export", "{}: {} frames at {} fps, {} joints", o->out, joints.n_frames, options.fps, sk.n_joints());
+        io::BVHFile bvh;
+        try {
+            bvh = io::joints_to_bvh(joints, sk, options);
+        } catch (Error& e) {
+            e.set_file_if_empty(o->in);
+            throw;
+        }
+        io::write_bvh(o->out, bvh);
+        log::info("export", "{}: {} frames at {} fps, {} joints", o->out, joints.n_frames, options.fps,
+                  sk.n_joints());
         return 0;
     };
 }

@@ -9,10 +9,11 @@
 namespace phasefusion::cli {
 
 RunFn setup_import(CLI::App& app) {
-    auto c = std::make_shared<data::ImportConfig>();
+    auto c   = std::make_shared<data::ImportConfig>();
     auto bvh = std::make_shared<std::string>(), labels = std::make_shared<std::string>(),
          out = std::make_shared<std::string>();
-    app.add_option("--bvh", *bvh, "Folder of BVH files (paths in the labels file are relative to it)")->required();
+    app.add_option("--bvh", *bvh, "Folder of BVH files (paths in the labels file are relative to it)")
+        ->required();
     app.add_option("--labels", *labels,
                    "Labels TSV: a header line, then the BVH path in the first column and label columns "
                    "(description | content, style, take)")
@@ -20,8 +21,11 @@ RunFn setup_import(CLI::App& app) {
     app.add_option("--out", *out, "Dataset folder to create (HumanML3D layout)")->required();
     app.add_option("--rig", c->rig, "Rig map: auto, bandai, cc_base, cmu, mixamo, smpl, or a map file")
         ->capture_default_str();
-    app.add_option("--fps", c->fps, "Target frame rate")->capture_default_str()->check(CLI::Range(1.0, 1000.0));
-    app.add_option("--max-seconds", c->max_seconds, "Cut longer takes into windows of at most this length (0: never)")
+    app.add_option("--fps", c->fps, "Target frame rate")
+        ->capture_default_str()
+        ->check(CLI::Range(1.0, 1000.0));
+    app.add_option("--max-seconds", c->max_seconds,
+                   "Cut longer takes into windows of at most this length (0: never)")
         ->capture_default_str()
         ->check(CLI::Range(0.0, 1e6));
     app.add_option("--min-seconds", c->min_seconds, "Skip takes shorter than this")
@@ -42,17 +46,21 @@ RunFn setup_import(CLI::App& app) {
         c->labels  = *labels;
         c->out     = *out;
         auto s     = data::import_bvh_dataset(*c);
-        std::fprintf(stderr, "import: %zu clips (%zu takes of %zu files), %lld frames at %.4g fps (%.1f s), %lld feature frames\n",
+        std::fprintf(stderr,
+                     "import: %zu clips (%zu takes of %zu files), %lld frames at %.4g fps (%.1f s), %lld "
+                     "feature frames\n",
                      s.n_clips, s.n_takes, s.n_rows, s.n_joint_frames, c->fps, s.seconds_of_motion,
                      s.n_feature_frames);
         std::string splits, rigs;
         for (const auto& [k, v] : s.split_clips) splits += fmt::format(" {} {}", k, v);
         for (const auto& [k, v] : s.rigs) rigs += fmt::format(" {} {}", k, v);
-        std::fprintf(stderr, "import: splits:%s; rigs:%s; wall %.1f s; %zu skipped\n", splits.c_str(), rigs.c_str(),
-                     s.wall_seconds, s.skipped.size());
-        for (const auto& [file, why] : s.skipped) std::fprintf(stderr, "import: skipped %s: %s\n", file.c_str(), why.c_str());
+        std::fprintf(stderr, "import: splits:%s; rigs:%s; wall %.1f s; %zu skipped\n", splits.c_str(),
+                     rigs.c_str(), s.wall_seconds, s.skipped.size());
+        for (const auto& [file, why] : s.skipped)
+            std::fprintf(stderr, "import: skipped %s: %s\n", file.c_str(), why.c_str());
         if (s.n_zero_std_groups)
-            std::fprintf(stderr, "import: %d feature group(s) never vary in the train split; their Std is set to 1\n",
+            std::fprintf(stderr,
+                         "import: %d feature group(s) never vary in the train split; their Std is set to 1\n",
                          s.n_zero_std_groups);
         std::fprintf(stdout, "%s\n", c->out.string().c_str());
         return 0;

@@ -1,7 +1,6 @@
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "command.h"
 #include "core/error.h"
@@ -14,33 +13,33 @@ namespace phasefusion::cli {
 namespace {
 
 nlohmann::json describe_dataset(const std::filesystem::path& path) {
-    data::DatasetDir     dir(path);
+    data::DatasetDir dir(path);
     data::DatasetSummary s = data::summarize_dataset(dir);
-    nlohmann::json       j = {{"kind", "dataset"},
-                              {"path", path.string()},
-                              {"clips", s.n_clips},
-                              {"splits", s.split_counts},
-                              {"feature_frames", s.n_feature_frames},
-                              {"seconds", static_cast<double>(s.n_feature_frames) / s.fps},
-                              {"fps", s.fps},
-                              {"feature_dim", s.feature_dim},
-                              {"joints", s.n_joints},
-                              {"captions", s.n_captions},
-                              {"mean_std", s.has_stats},
-                              {"missing", {{"features", s.n_missing_features},
-                                           {"joints", s.n_missing_joints},
-                                           {"texts", s.n_missing_texts}}},
-                              {"problems", s.problems}};
+    nlohmann::json j       = {
+              {"kind", "dataset"},
+              {"path", path.string()},
+              {"clips", s.n_clips},
+              {"splits", s.split_counts},
+              {"feature_frames", s.n_feature_frames},
+              {"seconds", static_cast<double>(s.n_feature_frames) / s.fps},
+              {"fps", s.fps},
+              {"feature_dim", s.feature_dim},
+              {"joints", s.n_joints},
+              {"captions", s.n_captions},
+              {"mean_std", s.has_stats},
+              {"missing",
+               {{"features", s.n_missing_features}, {"joints", s.n_missing_joints}, {"texts", s.n_missing_texts}}},
+              {"problems", s.problems}};
     return j;
 }
 
 nlohmann::json describe_npy(const std::filesystem::path& path) {
-    io::NpyHeader  h    = io::read_npy_header(path);
-    const char*    type = h.dtype == io::NpyDType::Float32   ? "float32"
-                          : h.dtype == io::NpyDType::Float64 ? "float64"
-                          : h.dtype == io::NpyDType::Int64   ? "int64"
-                                                             : "int32";
-    nlohmann::json j    = {{"kind", "npy"}, {"path", path.string()}, {"dtype", type}, {"shape", h.shape}};
+    io::NpyHeader h  = io::read_npy_header(path);
+    const char* type = h.dtype == io::NpyDType::Float32   ? "float32"
+                       : h.dtype == io::NpyDType::Float64 ? "float64"
+                       : h.dtype == io::NpyDType::Int64   ? "int64"
+                                                          : "int32";
+    nlohmann::json j = {{"kind", "npy"}, {"path", path.string()}, {"dtype", type}, {"shape", h.shape}};
     if (h.shape.size() == 2 && (h.shape[1] == 263 || h.shape[1] == 251)) {
         j["looks_like"] = h.shape[1] == 263 ? "HumanML3D features (t2m)" : "KIT-ML features";
         j["frames"]     = h.shape[0];
@@ -53,16 +52,16 @@ nlohmann::json describe_npy(const std::filesystem::path& path) {
 }
 
 nlohmann::json describe_bvh(const std::filesystem::path& path) {
-    io::BVHFile    bvh = io::read_bvh(path);
-    nlohmann::json j   = {{"kind", "bvh"},
-                          {"path", path.string()},
-                          {"joints", bvh.n_real_joints()},
-                          {"channels", bvh.n_channels},
-                          {"frames", bvh.n_frames},
-                          {"fps", bvh.fps()},
-                          {"seconds", bvh.n_frames / bvh.fps()},
-                          {"root", bvh.joints.empty() ? "" : bvh.joints.front().name},
-                          {"position_channels", std::string(io::to_string(bvh.position_mode))}};
+    io::BVHFile bvh  = io::read_bvh(path);
+    nlohmann::json j = {{"kind", "bvh"},
+                        {"path", path.string()},
+                        {"joints", bvh.n_real_joints()},
+                        {"channels", bvh.n_channels},
+                        {"frames", bvh.n_frames},
+                        {"fps", bvh.fps()},
+                        {"seconds", bvh.n_frames / bvh.fps()},
+                        {"root", bvh.joints.empty() ? "" : bvh.joints.front().name},
+                        {"position_channels", std::string(io::to_string(bvh.position_mode))}};
     try {
         j["rig"] = io::select_rig_map("auto", bvh).name;
     } catch (const Error& e) {
@@ -74,7 +73,8 @@ nlohmann::json describe_bvh(const std::filesystem::path& path) {
 void print_human(const nlohmann::json& j) {
     for (const auto& [k, v] : j.items()) {
         if (v.is_array() && v.empty()) continue;
-        std::printf("%-16s %s\n", (k + ":").c_str(), v.is_string() ? v.get<std::string>().c_str() : v.dump().c_str());
+        std::printf("%-16s %s\n", (k + ":").c_str(),
+                    v.is_string() ? v.get<std::string>().c_str() : v.dump().c_str());
     }
 }
 
@@ -83,7 +83,7 @@ void print_human(const nlohmann::json& j) {
 RunFn setup_info(CLI::App& app) {
     struct Options {
         std::string path;
-        bool        json = false;
+        bool json = false;
     };
     auto o = std::make_shared<Options>();
     app.add_option("path", o->path, "A dataset folder, an .npy or a .bvh file")->required();
@@ -92,14 +92,21 @@ RunFn setup_info(CLI::App& app) {
         std::filesystem::path p(o->path);
         PF_EXPECT_INPUT(std::filesystem::exists(p), (Where{o->path, 0, ""}), "no such file or folder");
         nlohmann::json j;
-        std::string    ext = p.extension().string();
+        std::string ext = p.extension().string();
         for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-        if (std::filesystem::is_directory(p)) j = describe_dataset(p);
-        else if (ext == ".npy") j = describe_npy(p);
-        else if (ext == ".bvh") j = describe_bvh(p);
-        else PF_FAIL_INPUT((Where{o->path, 0, ""}), "unknown kind of file: expected a dataset folder, .npy or .bvh");
-        if (o->json) std::printf("%s\n", j.dump().c_str());
-        else print_human(j);
+        if (std::filesystem::is_directory(p))
+            j = describe_dataset(p);
+        else if (ext == ".npy")
+            j = describe_npy(p);
+        else if (ext == ".bvh")
+            j = describe_bvh(p);
+        else
+            PF_FAIL_INPUT((Where{o->path, 0, ""}),
+                          "unknown kind of file: expected a dataset folder, .npy or .bvh");
+        if (o->json)
+            std::printf("%s\n", j.dump().c_str());
+        else
+            print_human(j);
         return 0;
     };
 }

@@ -10,10 +10,12 @@ RunFn setup_export(CLI::App& app);
 
 const std::vector<CommandSpec>& all_commands() {
     static const std::vector<CommandSpec> commands = {
-        {"import", "A folder of BVH files + a labels TSV -> a dataset folder in HumanML3D's layout", setup_import},
+        {"import", "A folder of BVH files + a labels TSV -> a dataset folder in HumanML3D's layout",
+         setup_import},
         {"info", "Describe a dataset folder, a motion npy or a BVH file", setup_info},
         {"export", "Features or joint positions npy -> BVH (for Blender, Unity, Unreal)", setup_export},
-        {"features", "Joint positions npy [T, J, 3] -> HumanML3D features npy [T-1, 263|251]", setup_features},
+        {"features", "Joint positions npy [T, J, 3] -> HumanML3D features npy [T-1, 263|251]",
+         setup_features},
         {"recover", "HumanML3D features npy [T, 263|251] -> joint positions npy [T, J, 3]", setup_recover},
     };
     return commands;

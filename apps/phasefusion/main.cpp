@@ -1,10 +1,11 @@
 #include <CLI/CLI.hpp>
-
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <map>
 
 #include "command.h"
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/runtime.h"
@@ -17,9 +18,12 @@ int report(const phasefusion::Error& e) {
     std::fprintf(stderr, "phasefusion: error: %s\n", e.what());
     switch (e.kind()) {
         case phasefusion::ErrorKind::BadInput:
-        case phasefusion::ErrorKind::Io: return 2;
-        case phasefusion::ErrorKind::Cancelled: return 130;
-        case phasefusion::ErrorKind::Internal: return 1;
+        case phasefusion::ErrorKind::Io:
+            return 2;
+        case phasefusion::ErrorKind::Cancelled:
+            return 130;
+        case phasefusion::ErrorKind::Internal:
+            return 1;
     }
     return 1;
 }
@@ -43,12 +47,24 @@ int main(int argc, char** argv) {
         runs[sub]     = spec.setup(*sub);
     }
 
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        int code = app.exit(e);
-        return code == 0 ? 0 : 2;
+    // "phasefusion help CMD" is "phasefusion CMD --help".
+    std::vector<std::string> args(argv + 1, argv + argc);
+    if (!args.empty() && args[0] == "help") {
+        args.erase(args.begin());
+        args.push_back("--help");
     }
+    std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
+    try {
+        app.parse(args);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);
+        std::string sub;
+        for (auto* s : app.get_subcommands()) sub = " " + s->get_name();
+        std::fprintf(stderr, "phasefusion: error: %s\nRun 'phasefusion%s --help' for usage.\n", e.what(),
+                     sub.c_str());
+        return 2;
+    }
+    phasefusion::install_interrupt_handler();
     phasefusion::log::set_level(verbose ? phasefusion::log::Level::Debug
                                 : quiet ? phasefusion::log::Level::Error
                                         : phasefusion::log::Level::Info);

@@ -1,5 +1,6 @@
 add_library(pf_core STATIC
     atomic_file.cpp
+    cancel.cpp
     error.cpp
     log.cpp
     parse.cpp

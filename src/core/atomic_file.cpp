@@ -22,7 +22,8 @@ std::string random_suffix() {
 }
 
 [[noreturn]] void throw_io(const fs::path& path, const std::string& what) {
-    throw Error(ErrorKind::Io, Where{path.string(), 0, ""}, fmt::format("{}: {}", what, std::strerror(errno)));
+    throw Error(ErrorKind::Io, Where{path.string(), 0, ""},
+                fmt::format("{}: {}", what, std::strerror(errno)));
 }
 
 }  // namespace
@@ -118,12 +119,15 @@ void AtomicDirectory::commit() {
         fs::rename(temp_, target_, ec);
         if (ec) {
             fs::rename(old, target_);
-            throw Error(ErrorKind::Io, Where{target_.string(), 0, ""}, "cannot rename into place: " + ec.message());
+            throw Error(ErrorKind::Io, Where{target_.string(), 0, ""},
+                        "cannot rename into place: " + ec.message());
         }
         fs::remove_all(old, ec);
     } else {
         fs::rename(temp_, target_, ec);
-        if (ec) throw Error(ErrorKind::Io, Where{target_.string(), 0, ""}, "cannot rename into place: " + ec.message());
+        if (ec)
+            throw Error(ErrorKind::Io, Where{target_.string(), 0, ""},
+                        "cannot rename into place: " + ec.message());
     }
     committed_ = true;
 }

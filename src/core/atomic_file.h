@@ -10,7 +10,7 @@ namespace phasefusion {
 // a temporary file in the same folder, which commit() fsyncs and renames over the target. A
 // destroyed, uncommitted AtomicFile removes its temporary, so a failed run leaves nothing behind.
 class AtomicFile {
-public:
+  public:
     explicit AtomicFile(std::filesystem::path target);
     ~AtomicFile();
     AtomicFile(const AtomicFile&)            = delete;
@@ -22,10 +22,10 @@ public:
 
     const std::filesystem::path& target() const { return target_; }
 
-private:
+  private:
     std::filesystem::path target_;
     std::filesystem::path temp_;
-    int                   fd_ = -1;
+    int fd_ = -1;
 };
 
 void write_file_atomic(const std::filesystem::path& target, std::string_view bytes);
@@ -36,20 +36,20 @@ std::string read_file(const std::filesystem::path& path);
 // A directory built under a temporary name beside its target and renamed into place by commit();
 // without commit the temporary tree is removed. The target must not exist unless overwrite is set.
 class AtomicDirectory {
-public:
+  public:
     AtomicDirectory(std::filesystem::path target, bool overwrite);
     ~AtomicDirectory();
     AtomicDirectory(const AtomicDirectory&)            = delete;
     AtomicDirectory& operator=(const AtomicDirectory&) = delete;
 
     const std::filesystem::path& path() const { return temp_; }  // where to write meanwhile
-    void                         commit();
+    void commit();
 
-private:
+  private:
     std::filesystem::path target_;
     std::filesystem::path temp_;
-    bool                  overwrite_;
-    bool                  committed_ = false;
+    bool overwrite_;
+    bool committed_ = false;
 };
 
 }  // namespace phasefusion

@@ -22,6 +22,14 @@ Error& Error::add_context(std::string context) {
     return *this;
 }
 
+Error& Error::set_file_if_empty(std::string file) {
+    if (where_.file.empty()) {
+        where_.file = std::move(file);
+        rebuild();
+    }
+    return *this;
+}
+
 void Error::rebuild() {
     std::string place = where_.to_string();
     what_             = place.empty() ? message_ : place + ": " + message_;
@@ -29,7 +37,8 @@ void Error::rebuild() {
 }
 
 void throw_internal(const std::source_location& loc, const std::string& message) {
-    Where where{std::filesystem::path(loc.file_name()).filename().string(), static_cast<long>(loc.line()), ""};
+    Where where{std::filesystem::path(loc.file_name()).filename().string(), static_cast<long>(loc.line()),
+                ""};
     throw Error(ErrorKind::Internal, std::move(where), message);
 }
 

@@ -13,7 +13,7 @@ namespace phasefusion {
 // optionally a named field (a JSON key, a BVH channel, an npy header key, a bundle entry).
 struct Where {
     std::string file;
-    long        line = 0;
+    long line = 0;
     std::string field;
 
     std::string to_string() const;
@@ -29,26 +29,28 @@ enum class ErrorKind {
 // The one exception type of the project. Its message says what is wrong and what to do; context
 // lines are added as it propagates ("importing dataset-2_walk_normal_002.bvh").
 class Error : public std::exception {
-public:
+  public:
     Error(ErrorKind kind, Where where, std::string message);
 
-    ErrorKind          kind() const { return kind_; }
-    const Where&       where() const { return where_; }
+    ErrorKind kind() const { return kind_; }
+    const Where& where() const { return where_; }
     const std::string& message() const { return message_; }
     const std::vector<std::string>& context() const { return context_; }
 
     Error& add_context(std::string context);
+    // Library code that works on arrays does not know their file; front ends fill it in.
+    Error& set_file_if_empty(std::string file);
     // "FILE:LINE: field: message (while context)".
     const char* what() const noexcept override { return what_.c_str(); }
 
-private:
+  private:
     void rebuild();
 
-    ErrorKind                kind_;
-    Where                    where_;
-    std::string              message_;
+    ErrorKind kind_;
+    Where where_;
+    std::string message_;
     std::vector<std::string> context_;
-    std::string              what_;
+    std::string what_;
 };
 
 [[noreturn]] void throw_internal(const std::source_location& loc, const std::string& message);
@@ -56,14 +58,14 @@ private:
 }  // namespace phasefusion
 
 // User-input errors carry the input's location; internal faults carry the source's.
-#define PF_EXPECT_INPUT(cond, where, ...)                                                          \
-    do {                                                                                           \
-        if (!(cond))                                                                               \
-            throw ::phasefusion::Error(::phasefusion::ErrorKind::BadInput, (where),                \
-                                       ::fmt::format(__VA_ARGS__));                                \
+#define PF_EXPECT_INPUT(cond, where, ...)                                           \
+    do {                                                                            \
+        if (!(cond))                                                                \
+            throw ::phasefusion::Error(::phasefusion::ErrorKind::BadInput, (where), \
+                                       ::fmt::format(__VA_ARGS__));                 \
     } while (0)
 
-#define PF_FAIL_INPUT(where, ...)                                                                  \
+#define PF_FAIL_INPUT(where, ...) \
     throw ::phasefusion::Error(::phasefusion::ErrorKind::BadInput, (where), ::fmt::format(__VA_ARGS__))
 
 #define PF_CHECK(cond, ...)                                                                        \

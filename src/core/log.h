@@ -13,10 +13,10 @@ enum class Level { Error = 0, Warn = 1, Info = 2, Debug = 3 };
 // captures the lines. Not thread-safe to reconfigure while logging.
 using Sink = std::function<void(Level, std::string_view component, std::string_view message)>;
 
-void  set_level(Level level);
+void set_level(Level level);
 Level level();
-void  set_sink(Sink sink);  // empty restores the stderr sink
-void  write(Level level, std::string_view component, std::string_view message);
+void set_sink(Sink sink);  // empty restores the stderr sink
+void write(Level level, std::string_view component, std::string_view message);
 
 template <typename... Args>
 void info(std::string_view component, fmt::format_string<Args...> f, Args&&... args) {

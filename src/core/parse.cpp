@@ -9,7 +9,7 @@
 namespace phasefusion {
 
 long parse_int(std::string_view text, const Where& where, long lo, long hi) {
-    long value = 0;
+    long value     = 0;
     auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
     PF_EXPECT_INPUT(ec == std::errc() && ptr == text.data() + text.size() && !text.empty(), where,
                     "'{}' is not an integer", text);
@@ -26,8 +26,8 @@ bool try_parse_double(std::string_view text, double& out) {
 
 double parse_double(std::string_view text, const Where& where, double lo, double hi) {
     double value = 0;
-    PF_EXPECT_INPUT(try_parse_double(text, value) && std::isfinite(value), where, "'{}' is not a finite number",
-                    text);
+    PF_EXPECT_INPUT(try_parse_double(text, value) && std::isfinite(value), where,
+                    "'{}' is not a finite number", text);
     PF_EXPECT_INPUT(value >= lo && value <= hi, where, "{} is out of range [{}, {}]", value, lo, hi);
     return value;
 }

@@ -39,15 +39,15 @@ void ProgressBar::finish() {
 
 void ProgressBar::draw(bool final) {
     if (quiet_) return;
-    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    double rate    = seconds > 0 ? static_cast<double>(done_) / seconds : 0.0;
-    double eta     = rate > 0 && total_ > done_ ? static_cast<double>(total_ - done_) / rate : 0.0;
-    double frac    = total_ > 0 ? static_cast<double>(done_) / static_cast<double>(total_) : 0.0;
+    double seconds       = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    double rate          = seconds > 0 ? static_cast<double>(done_) / seconds : 0.0;
+    double eta           = rate > 0 && total_ > done_ ? static_cast<double>(total_ - done_) / rate : 0.0;
+    double frac          = total_ > 0 ? static_cast<double>(done_) / static_cast<double>(total_) : 0.0;
     constexpr int kWidth = 28;
-    int           filled = static_cast<int>(frac * kWidth + 0.5);
-    std::string   bar    = std::string(filled, '#') + std::string(kWidth - filled, '.');
-    std::string   line   = fmt::format("{} [{}] {}/{} {:.1f} {}/s ETA {:.0f}s{}{}", label_, bar, done_, total_,
-                                       rate, unit_, eta, note_.empty() ? "" : " ", note_);
+    int filled           = static_cast<int>(frac * kWidth + 0.5);
+    std::string bar      = std::string(filled, '#') + std::string(kWidth - filled, '.');
+    std::string line = fmt::format("{} [{}] {}/{} {:.1f} {}/s ETA {:.0f}s{}{}", label_, bar, done_, total_,
+                                   rate, unit_, eta, note_.empty() ? "" : " ", note_);
     if (tty_) {
         std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), final ? "\n" : "");
     } else {

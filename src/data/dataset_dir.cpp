@@ -1,8 +1,7 @@
 #include "data/dataset_dir.h"
 
-#include <nlohmann/json.hpp>
-
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "core/atomic_file.h"
@@ -16,9 +15,9 @@ namespace {
 
 std::vector<std::string> read_id_list(const fs::path& path) {
     std::vector<std::string> ids;
-    std::string              text = read_file(path);
-    size_t                   pos  = 0;
-    long                     line = 0;
+    std::string text = read_file(path);
+    size_t pos       = 0;
+    long line        = 0;
     while (pos < text.size()) {
         size_t end = text.find('\n', pos);
         if (end == std::string::npos) end = text.size();
@@ -35,7 +34,9 @@ std::vector<std::string> read_id_list(const fs::path& path) {
     return ids;
 }
 
-std::vector<size_t> npy_shape(const fs::path& path) { return io::read_npy_header(path).shape; }
+std::vector<size_t> npy_shape(const fs::path& path) {
+    return io::read_npy_header(path).shape;
+}
 
 }  // namespace
 
@@ -43,9 +44,10 @@ DatasetDir::DatasetDir(fs::path root) : root_(std::move(root)) {
     PF_EXPECT_INPUT(fs::is_directory(root_), (Where{root_.string(), 0, ""}), "not a folder");
     bool any = fs::is_directory(root_ / "new_joint_vecs");
     for (const char* s : {"train.txt", "val.txt", "test.txt", "all.txt"}) any = any || fs::exists(root_ / s);
-    PF_EXPECT_INPUT(any, (Where{root_.string(), 0, ""}),
-                    "not a dataset folder: expected new_joint_vecs/ and train.txt/val.txt/test.txt (HumanML3D "
-                    "layout); make one with 'phasefusion import'");
+    PF_EXPECT_INPUT(
+        any, (Where{root_.string(), 0, ""}),
+        "not a dataset folder: expected new_joint_vecs/ and train.txt/val.txt/test.txt (HumanML3D "
+        "layout); make one with 'phasefusion import'");
 }
 
 std::vector<std::string> DatasetDir::available_splits() const {
@@ -60,7 +62,7 @@ std::vector<std::string> DatasetDir::split_ids(const std::string& split) const {
     if (fs::exists(file)) return read_id_list(file);
     if (split == "all" || split == "train_val") {
         std::vector<std::string> ids;
-        std::set<std::string>    seen;
+        std::set<std::string> seen;
         for (const char* s : {"train", "val", "test"}) {
             if (split == "train_val" && std::string(s) == "test") continue;
             if (!fs::exists(root_ / (std::string(s) + ".txt"))) continue;
@@ -74,9 +76,15 @@ std::vector<std::string> DatasetDir::split_ids(const std::string& split) const {
                   fmt::format("{}", fmt::join(available_splits(), ", ")));
 }
 
-fs::path DatasetDir::joints_path(const std::string& id) const { return root_ / "new_joints" / (id + ".npy"); }
-fs::path DatasetDir::features_path(const std::string& id) const { return root_ / "new_joint_vecs" / (id + ".npy"); }
-fs::path DatasetDir::texts_path(const std::string& id) const { return root_ / "texts" / (id + ".txt"); }
+fs::path DatasetDir::joints_path(const std::string& id) const {
+    return root_ / "new_joints" / (id + ".npy");
+}
+fs::path DatasetDir::features_path(const std::string& id) const {
+    return root_ / "new_joint_vecs" / (id + ".npy");
+}
+fs::path DatasetDir::texts_path(const std::string& id) const {
+    return root_ / "texts" / (id + ".txt");
+}
 
 motion::FeatureFrames DatasetDir::read_features(const std::string& id) const {
     io::NpyArray a = io::read_npy(features_path(id));
@@ -101,7 +109,9 @@ std::vector<Caption> DatasetDir::read_captions(const std::string& id) const {
     return parse_texts(read_file(p), p.string());
 }
 
-bool DatasetDir::has_stats() const { return fs::exists(root_ / "Mean.npy") && fs::exists(root_ / "Std.npy"); }
+bool DatasetDir::has_stats() const {
+    return fs::exists(root_ / "Mean.npy") && fs::exists(root_ / "Std.npy");
+}
 
 static std::vector<float> read_vector(const fs::path& p) {
     io::NpyArray a = io::read_npy(p);
@@ -110,8 +120,12 @@ static std::vector<float> read_vector(const fs::path& p) {
     return {a.values.begin(), a.values.end()};
 }
 
-std::vector<float> DatasetDir::read_mean() const { return read_vector(root_ / "Mean.npy"); }
-std::vector<float> DatasetDir::read_std() const { return read_vector(root_ / "Std.npy"); }
+std::vector<float> DatasetDir::read_mean() const {
+    return read_vector(root_ / "Mean.npy");
+}
+std::vector<float> DatasetDir::read_std() const {
+    return read_vector(root_ / "Std.npy");
+}
 
 std::optional<std::string> DatasetDir::meta_json() const {
     if (!fs::exists(root_ / "meta.json")) return std::nullopt;
@@ -120,7 +134,7 @@ std::optional<std::string> DatasetDir::meta_json() const {
 
 DatasetSummary summarize_dataset(const DatasetDir& dir) {
     DatasetSummary s;
-    auto           problem = [&](std::string p) {
+    auto problem = [&](std::string p) {
         if (s.problems.size() < 10) s.problems.push_back(std::move(p));
     };
     if (auto meta = dir.meta_json()) {

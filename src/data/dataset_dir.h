@@ -17,7 +17,7 @@ namespace phasefusion::data {
 //   new_joints/ID.npy [T, J, 3], new_joint_vecs/ID.npy [T-1, D], texts/ID.txt,
 //   train.txt val.txt test.txt, Mean.npy Std.npy [D], and optionally our meta.json.
 class DatasetDir {
-public:
+  public:
     // Checks that the folder exists and has at least one split file or a new_joint_vecs folder.
     explicit DatasetDir(std::filesystem::path root);
 
@@ -32,31 +32,31 @@ public:
     std::filesystem::path features_path(const std::string& id) const;
     std::filesystem::path texts_path(const std::string& id) const;
 
-    motion::FeatureFrames  read_features(const std::string& id) const;  // dim from the file
-    motion::JointPositions read_joints(const std::string& id) const;    // joint count from the file
-    std::vector<Caption>   read_captions(const std::string& id) const;
+    motion::FeatureFrames read_features(const std::string& id) const;  // dim from the file
+    motion::JointPositions read_joints(const std::string& id) const;   // joint count from the file
+    std::vector<Caption> read_captions(const std::string& id) const;
 
-    bool               has_stats() const;
+    bool has_stats() const;
     std::vector<float> read_mean() const;
     std::vector<float> read_std() const;
 
     // meta.json as text when present.
     std::optional<std::string> meta_json() const;
 
-private:
+  private:
     std::filesystem::path root_;
 };
 
 // What `phasefusion info DATASET_DIR` prints.
 struct DatasetSummary {
     std::map<std::string, size_t> split_counts;
-    size_t                        n_clips = 0, n_missing_features = 0, n_missing_joints = 0, n_missing_texts = 0;
-    size_t                        n_captions = 0;
-    long long                     n_feature_frames = 0;
-    int                           feature_dim = 0, n_joints = 0;
-    bool                          has_stats = false;
-    double                        fps       = 20.0;
-    std::vector<std::string>      problems;  // first few, for the report
+    size_t n_clips = 0, n_missing_features = 0, n_missing_joints = 0, n_missing_texts = 0;
+    size_t n_captions          = 0;
+    long long n_feature_frames = 0;
+    int feature_dim = 0, n_joints = 0;
+    bool has_stats = false;
+    double fps     = 20.0;
+    std::vector<std::string> problems;  // first few, for the report
 };
 
 // Reads every clip's npy header and texts (not the arrays), so it is quick on HumanML3D's 29k clips.

@@ -9,8 +9,8 @@ namespace phasefusion::data {
 
 std::vector<Caption> parse_texts(std::string_view content, const std::string& source) {
     std::vector<Caption> out;
-    long                 line_no = 0;
-    size_t               pos     = 0;
+    long line_no = 0;
+    size_t pos   = 0;
     while (pos < content.size()) {
         size_t end = content.find('\n', pos);
         if (end == std::string_view::npos) end = content.size();
@@ -19,12 +19,13 @@ std::vector<Caption> parse_texts(std::string_view content, const std::string& so
         ++line_no;
         if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
         if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
-        Where                         where{source, line_no, ""};
+        Where where{source, line_no, ""};
         std::vector<std::string_view> fields;
-        size_t                        start = 0;
+        size_t start = 0;
         while (true) {
             size_t hash = line.find('#', start);
-            fields.push_back(line.substr(start, hash == std::string_view::npos ? std::string_view::npos : hash - start));
+            fields.push_back(
+                line.substr(start, hash == std::string_view::npos ? std::string_view::npos : hash - start));
             if (hash == std::string_view::npos) break;
             start = hash + 1;
         }
@@ -37,7 +38,7 @@ std::vector<Caption> parse_texts(std::string_view content, const std::string& so
         std::string_view toks = fields[1];
         while (!toks.empty()) {
             size_t sp = toks.find(' ');
-            auto   t  = toks.substr(0, sp);
+            auto t    = toks.substr(0, sp);
             if (!t.empty()) c.tokens.emplace_back(t);
             if (sp == std::string_view::npos) break;
             toks.remove_prefix(sp + 1);
@@ -47,10 +48,11 @@ std::vector<Caption> parse_texts(std::string_view content, const std::string& so
             std::string_view f = fields[2 + k];
             while (!f.empty() && f.back() == ' ') f.remove_suffix(1);
             bool ok = try_parse_double(f, times[k]);
-            PF_EXPECT_INPUT(ok, (Where{source, line_no, k == 0 ? "start" : "end"}), "'{}' is not a number of seconds",
-                            f);
+            PF_EXPECT_INPUT(ok, (Where{source, line_no, k == 0 ? "start" : "end"}),
+                            "'{}' is not a number of seconds", f);
             if (std::isnan(times[k])) times[k] = 0.0;  // as HumanML3D's loader does
-            PF_EXPECT_INPUT(std::isfinite(times[k]) && times[k] >= 0, (Where{source, line_no, k == 0 ? "start" : "end"}),
+            PF_EXPECT_INPUT(std::isfinite(times[k]) && times[k] >= 0,
+                            (Where{source, line_no, k == 0 ? "start" : "end"}),
                             "time must be a finite number of seconds >= 0, got {}", f);
         }
         c.start_seconds = times[0];

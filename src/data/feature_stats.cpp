@@ -8,9 +8,9 @@ namespace phasefusion::data {
 
 FeatureStats compute_feature_stats(const std::vector<const motion::FeatureFrames*>& clips,
                                    const motion::HmlLayout& layout) {
-    const int           D = layout.dim;
+    const int D = layout.dim;
     std::vector<double> sum(D, 0.0), mean(D, 0.0), var(D, 0.0);
-    double              n = 0;
+    double n = 0;
     for (const auto* c : clips) {
         PF_CHECK(c->dim == D, "clip has {} columns, layout {}", c->dim, D);
         for (int t = 0; t < c->n_frames; ++t)

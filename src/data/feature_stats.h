@@ -14,7 +14,7 @@ namespace phasefusion::data {
 // `n_zero_groups` counts them.
 struct FeatureStats {
     std::vector<float> mean, std;  // [D]
-    int                n_zero_groups = 0;
+    int n_zero_groups = 0;
 };
 
 FeatureStats compute_feature_stats(const std::vector<const motion::FeatureFrames*>& clips,

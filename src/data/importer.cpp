@@ -1,17 +1,17 @@
 #include "data/importer.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <thread>
 
 #include "core/atomic_file.h"
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/progress.h"
@@ -35,22 +35,23 @@ namespace {
 
 // What the label columns mean, found by their header names.
 struct ColumnRoles {
-    int              description = -1, content = -1, style = -1, take = -1;
+    int description = -1, content = -1, style = -1, take = -1;
     std::vector<int> group;  // columns that make takes alike (everything but take and bookkeeping)
 };
 
 ColumnRoles find_roles(const io::LabelTable& t) {
-    auto        any_of = [&](std::initializer_list<const char*> names) {
+    auto any_of = [&](std::initializer_list<const char*> names) {
         for (const char* n : names)
             if (int i = t.value_index(n); i >= 0) return i;
         return -1;
     };
     ColumnRoles r;
-    r.description = any_of({"description", "caption", "text", "label"});
-    r.content     = any_of({"content", "motion", "action"});
-    r.style       = any_of({"style"});
-    r.take        = any_of({"take"});
-    static const std::set<std::string> bookkeeping = {"frames", "fps", "duration", "seconds", "take", "subject"};
+    r.description                                  = any_of({"description", "caption", "text", "label"});
+    r.content                                      = any_of({"content", "motion", "action"});
+    r.style                                        = any_of({"style"});
+    r.take                                         = any_of({"take"});
+    static const std::set<std::string> bookkeeping = {"frames",  "fps",  "duration",
+                                                      "seconds", "take", "subject"};
     for (size_t i = 1; i < t.columns.size(); ++i) {
         std::string lower = t.columns[i];
         for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -68,43 +69,44 @@ std::string clip_stem(const std::string& relative) {
 }
 
 struct Window {
-    std::string            id;
-    motion::JointPositions joints;    // recovered new_joints [T-1, 22, 3]
-    motion::FeatureFrames  features;  // [T-1, 263]
+    std::string id;
+    motion::JointPositions joints;   // recovered new_joints [T-1, 22, 3]
+    motion::FeatureFrames features;  // [T-1, 263]
 };
 
 struct TakeResult {
     std::optional<std::string> skipped;  // why, when the take was not imported
-    std::string                rig;
-    int                        source_frames = 0;
-    double                     source_fps    = 0;
-    int                        n_frames      = 0;  // at the target fps
-    std::vector<Window>        windows;
+    std::string rig;
+    int source_frames = 0;
+    double source_fps = 0;
+    int n_frames      = 0;  // at the target fps
+    std::vector<Window> windows;
 };
 
 TakeResult import_take(const fs::path& path, const std::string& stem, const ImportConfig& config) {
     TakeResult r;
     try {
-        io::BVHFile bvh    = io::read_bvh(path);
-        io::RigMap  map    = io::select_rig_map(config.rig, bvh);
-        r.rig              = map.name;
-        r.source_frames    = bvh.n_frames;
-        r.source_fps       = bvh.fps();
+        io::BVHFile bvh             = io::read_bvh(path);
+        io::RigMap map              = io::select_rig_map(config.rig, bvh);
+        r.rig                       = map.name;
+        r.source_frames             = bvh.n_frames;
+        r.source_fps                = bvh.fps();
         motion::JointPositions smpl = io::bvh_to_smpl(bvh, map);
         motion::JointPositions clip = motion::resample_linear(smpl, bvh.fps(), config.fps);
         r.n_frames                  = clip.n_frames;
-        const int min_frames        = std::max(2, static_cast<int>(std::lround(config.min_seconds * config.fps)));
+        const int min_frames = std::max(2, static_cast<int>(std::lround(config.min_seconds * config.fps)));
         if (clip.n_frames < min_frames) {
-            r.skipped = fmt::format("{} frames at {} fps, shorter than --min-seconds {}", clip.n_frames, config.fps,
-                                    config.min_seconds);
+            r.skipped = fmt::format("{} frames at {} fps, shorter than --min-seconds {}", clip.n_frames,
+                                    config.fps, config.min_seconds);
             return r;
         }
         // Windows of at most max_frames joint frames, as even as possible, sharing no frames.
-        const int max_frames = config.max_seconds > 0 ? std::max(min_frames, static_cast<int>(std::lround(
-                                                                                 config.max_seconds * config.fps)))
-                                                      : clip.n_frames;
-        const int n_windows  = (clip.n_frames + max_frames - 1) / max_frames;
-        const int length     = (clip.n_frames + n_windows - 1) / n_windows;
+        const int max_frames =
+            config.max_seconds > 0
+                ? std::max(min_frames, static_cast<int>(std::lround(config.max_seconds * config.fps)))
+                : clip.n_frames;
+        const int n_windows = (clip.n_frames + max_frames - 1) / max_frames;
+        const int length    = (clip.n_frames + n_windows - 1) / n_windows;
         for (int w = 0; w < n_windows; ++w) {
             int begin = w * length, end = std::min(clip.n_frames, begin + length);
             if (end - begin < min_frames) continue;
@@ -144,24 +146,26 @@ void ImportConfig::validate() const {
 
 ImportSummary import_bvh_dataset(const ImportConfig& config) {
     config.validate();
-    const auto      started = std::chrono::steady_clock::now();
-    io::LabelTable  table   = io::read_label_tsv(config.labels);
-    ColumnRoles     roles   = find_roles(table);
+    const auto started   = std::chrono::steady_clock::now();
+    io::LabelTable table = io::read_label_tsv(config.labels);
+    ColumnRoles roles    = find_roles(table);
     // A map file with a mistake is the user's one input for every take: fail at once, not per file.
     if (config.rig != "auto") {
         const auto& names = io::builtin_rig_names();
         if (std::find(names.begin(), names.end(), config.rig) == names.end()) {
-            if (fs::exists(config.rig)) io::read_rig_map(config.rig);
-            else io::builtin_rig_map(config.rig);  // throws, listing the built-in maps
+            if (fs::exists(config.rig))
+                io::read_rig_map(config.rig);
+            else
+                io::builtin_rig_map(config.rig);  // throws, listing the built-in maps
         }
     }
     AtomicDirectory out(config.out, config.overwrite);
     for (const char* sub : {"new_joints", "new_joint_vecs", "texts"}) fs::create_directory(out.path() / sub);
 
     // Unique stems, in table order, so IDs do not depend on thread timing.
-    const size_t             n = table.rows.size();
+    const size_t n = table.rows.size();
     std::vector<std::string> stems(n);
-    std::set<std::string>    used;
+    std::set<std::string> used;
     for (size_t i = 0; i < n; ++i) {
         std::string s = clip_stem(table.rows[i].path);
         for (int k = 2; used.count(s); ++k) s = clip_stem(table.rows[i].path) + "_" + std::to_string(k);
@@ -170,13 +174,14 @@ ImportSummary import_bvh_dataset(const ImportConfig& config) {
     }
 
     std::vector<TakeResult> results(n);
-    std::atomic<size_t>     next{0};
-    std::mutex              progress_mutex;
-    ProgressBar             bar("importing", static_cast<int64_t>(n), "files", config.quiet);
-    std::exception_ptr      fault;
-    auto                    work = [&]() {
+    std::atomic<size_t> next{0};
+    std::mutex progress_mutex;
+    ProgressBar bar("importing", static_cast<int64_t>(n), "files", config.quiet);
+    std::exception_ptr fault;
+    auto work = [&]() {
         try {
             for (size_t i; (i = next++) < n;) {
+                throw_if_cancelled();
                 results[i] = import_take(config.bvh_dir / table.rows[i].path, stems[i], config);
                 std::lock_guard lock(progress_mutex);
                 bar.advance(1, table.rows[i].path);
@@ -187,18 +192,19 @@ ImportSummary import_bvh_dataset(const ImportConfig& config) {
             next = n;
         }
     };
-    int                      n_threads = config.threads > 0 ? config.threads : runtime_threads();
+    int n_threads = config.threads > 0 ? config.threads : runtime_threads();
     std::vector<std::thread> pool;
     for (int k = 1; k < n_threads; ++k) pool.emplace_back(work);
     work();
     for (auto& t : pool) t.join();
     if (fault) std::rethrow_exception(fault);
+    throw_if_cancelled();
     bar.finish();
 
     ImportSummary summary;
     summary.n_rows = n;
     std::vector<TakeKey> keys;
-    std::vector<size_t>  imported;
+    std::vector<size_t> imported;
     for (size_t i = 0; i < n; ++i) {
         const auto& row = table.rows[i];
         if (results[i].skipped) {
@@ -216,21 +222,24 @@ ImportSummary import_bvh_dataset(const ImportConfig& config) {
         imported.push_back(i);
     }
     if (config.strict && !summary.skipped.empty())
-        PF_FAIL_INPUT((Where{summary.skipped.front().first, 0, ""}), "--strict: {} file(s) could not be imported; first: {}",
-                      summary.skipped.size(), summary.skipped.front().second);
+        PF_FAIL_INPUT((Where{summary.skipped.front().first, 0, ""}),
+                      "--strict: {} file(s) could not be imported; first: {}", summary.skipped.size(),
+                      summary.skipped.front().second);
     PF_EXPECT_INPUT(!imported.empty(), (Where{config.labels.string(), 0, ""}),
                     "no clip could be imported ({} skipped); first problem: {}", summary.skipped.size(),
-                    summary.skipped.empty() ? "none" : summary.skipped.front().first + ": " + summary.skipped.front().second);
+                    summary.skipped.empty()
+                        ? "none"
+                        : summary.skipped.front().first + ": " + summary.skipped.front().second);
     std::vector<Split> splits = assign_splits(keys, config.splits);
 
     std::map<Split, std::vector<std::string>> split_ids;
     std::vector<const motion::FeatureFrames*> train_features, all_features;
-    nlohmann::json                            clips = nlohmann::json::array();
+    nlohmann::json clips = nlohmann::json::array();
     for (size_t k = 0; k < imported.size(); ++k) {
-        size_t            i   = imported[k];
-        const auto&       row = table.rows[i];
-        const TakeResult& r   = results[i];
-        ClipLabels        labels;
+        size_t i            = imported[k];
+        const auto& row     = table.rows[i];
+        const TakeResult& r = results[i];
+        ClipLabels labels;
         if (roles.description >= 0) labels.description = row.values[roles.description];
         if (roles.content >= 0) labels.content = row.values[roles.content];
         if (roles.style >= 0) labels.style = row.values[roles.style];
@@ -265,7 +274,7 @@ ImportSummary import_bvh_dataset(const ImportConfig& config) {
         train_features = all_features;
     }
     motion::HmlLayout layout(motion::t2m_skeleton().n_joints());
-    FeatureStats      stats = compute_feature_stats(train_features, layout);
+    FeatureStats stats        = compute_feature_stats(train_features, layout);
     summary.n_zero_std_groups = stats.n_zero_groups;
     io::write_npy_f32(out.path() / "Mean.npy", {stats.mean.size()}, std::span<const float>(stats.mean));
     io::write_npy_f32(out.path() / "Std.npy", {stats.std.size()}, std::span<const float>(stats.std));
@@ -309,12 +318,14 @@ ImportSummary import_bvh_dataset(const ImportConfig& config) {
           {"min_seconds", config.min_seconds},
           {"val_fraction", config.splits.val_fraction},
           {"test_fraction", config.splits.test_fraction}}},
-        {"stats", {{"split", train_features.size() == all_features.size() ? "all" : "train"},
-                   {"zero_std_groups_set_to_1", stats.n_zero_groups}}},
+        {"stats",
+         {{"split", train_features.size() == all_features.size() ? "all" : "train"},
+          {"zero_std_groups_set_to_1", stats.n_zero_groups}}},
         {"clips", clips},
         {"skipped", skipped},
     };
     write_file_atomic(out.path() / "meta.json", meta.dump(1) + "\n");
+    throw_if_cancelled();
     out.commit();
     summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     return summary;

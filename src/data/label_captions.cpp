@@ -77,11 +77,12 @@ const std::map<std::string, StylePhrase>& style_phrases() {
 // Base form -> third person for the verbs that open motion descriptions.
 const std::set<std::string>& verb_lexicon() {
     static const std::set<std::string> s = {
-        "walk", "run", "jog", "jump", "hop", "climb", "sit", "stand", "dangle", "rock", "lower", "raise", "lift",
-        "punch", "kick", "dance", "dribble", "wave", "turn", "spin", "bow", "throw", "catch", "swing", "step",
-        "balance", "stretch", "bend", "squat", "kneel", "crawl", "roll", "shoot", "reach", "pick", "put",
-        "push", "pull", "carry", "box", "strike", "slash", "dash", "sprint", "stroll", "march", "skip", "lean",
-        "rotate", "shuffle", "stumble", "stop", "look", "point", "call", "guide", "respond", "move", "play"};
+        "walk",    "run",   "jog",   "jump",   "hop",    "climb",   "sit",     "stand", "dangle", "rock",
+        "lower",   "raise", "lift",  "punch",  "kick",   "dance",   "dribble", "wave",  "turn",   "spin",
+        "bow",     "throw", "catch", "swing",  "step",   "balance", "stretch", "bend",  "squat",  "kneel",
+        "crawl",   "roll",  "shoot", "reach",  "pick",   "put",     "push",    "pull",  "carry",  "box",
+        "strike",  "slash", "dash",  "sprint", "stroll", "march",   "skip",    "lean",  "rotate", "shuffle",
+        "stumble", "stop",  "look",  "point",  "call",   "guide",   "respond", "move",  "play"};
     return s;
 }
 
@@ -116,8 +117,8 @@ std::string clean(std::string s) {
 // "run/jog" -> "runs or jogs"; "climb, sit, dangle legs" -> "climbs, sits, dangles legs".
 std::string describe_as_verb_phrase(const std::string& description) {
     std::string out, word;
-    bool        at_phrase_start = true;
-    auto        flush           = [&]() {
+    bool at_phrase_start = true;
+    auto flush           = [&]() {
         if (word.empty()) return;
         out += at_phrase_start && verb_lexicon().count(word) ? third_person(word) : word;
         at_phrase_start = false;
@@ -153,31 +154,41 @@ Caption make_caption(const std::string& text) {
 }  // namespace
 
 std::vector<std::string> tag_tokens(const std::string& caption) {
-    static const std::set<std::string> det  = {"a", "an", "the", "his", "her", "their", "its", "some", "this", "that"};
-    static const std::set<std::string> pron = {"someone", "he", "she", "it", "they", "something", "them", "him"};
-    static const std::set<std::string> adp  = {"to", "with", "in", "on", "at", "like", "of", "over", "by", "from",
-                                               "without", "into", "around", "across", "through", "up", "down"};
+    static const std::set<std::string> det   = {"a",     "an",  "the",  "his",  "her",
+                                                "their", "its", "some", "this", "that"};
+    static const std::set<std::string> pron  = {"someone", "he",        "she",  "it",
+                                                "they",    "something", "them", "him"};
+    static const std::set<std::string> adp   = {"to",     "with",   "in",      "on",   "at",      "like",
+                                                "of",     "over",   "by",      "from", "without", "into",
+                                                "around", "across", "through", "up",   "down"};
     static const std::set<std::string> cconj = {"and", "or", "but"};
-    static const std::set<std::string> adv   = {"forward", "backward", "backwards", "then", "briefly", "ahead",
-                                                "sideways", "straight", "away", "back", "closer"};
-    static const std::set<std::string> adj   = {"left",    "right",   "both",     "short",     "long",
-                                                "one",     "happy",   "sad",      "angry",     "proud",
-                                                "timid",   "elderly", "old",      "exhausted", "tired",
-                                                "giant",   "normal",  "feminine", "masculine", "youthful",
-                                                "childish", "energetic", "theatrical", "thuggish", "slow", "fast"};
-    std::vector<std::string>           out;
-    std::string                        word;
-    auto                               flush = [&]() {
+    static const std::set<std::string> adv = {"forward",  "backward", "backwards", "then", "briefly", "ahead",
+                                              "sideways", "straight", "away",      "back", "closer"};
+    static const std::set<std::string> adj = {
+        "left",      "right",      "both",     "short",    "long",      "one",      "happy",
+        "sad",       "angry",      "proud",    "timid",    "elderly",   "old",      "exhausted",
+        "tired",     "giant",      "normal",   "feminine", "masculine", "youthful", "childish",
+        "energetic", "theatrical", "thuggish", "slow",     "fast"};
+    std::vector<std::string> out;
+    std::string word;
+    auto flush = [&]() {
         if (word.empty()) return;
         std::string w = word, lemma = word, pos = "NOUN";
         word.clear();
-        if (det.count(w)) pos = "DET";
-        else if (pron.count(w)) pos = "PRON";
-        else if (adp.count(w)) pos = "ADP";
-        else if (cconj.count(w)) pos = "CCONJ";
-        else if (adv.count(w) || (w.size() > 3 && w.ends_with("ly"))) pos = "ADV";
-        else if (adj.count(w)) pos = "ADJ";
-        else if (std::all_of(w.begin(), w.end(), [](unsigned char c) { return std::isdigit(c); })) pos = "NUM";
+        if (det.count(w))
+            pos = "DET";
+        else if (pron.count(w))
+            pos = "PRON";
+        else if (adp.count(w))
+            pos = "ADP";
+        else if (cconj.count(w))
+            pos = "CCONJ";
+        else if (adv.count(w) || (w.size() > 3 && w.ends_with("ly")))
+            pos = "ADV";
+        else if (adj.count(w))
+            pos = "ADJ";
+        else if (std::all_of(w.begin(), w.end(), [](unsigned char c) { return std::isdigit(c); }))
+            pos = "NUM";
         else {
             for (const auto& v : verb_lexicon()) {
                 std::string stem = v.ends_with("e") ? v.substr(0, v.size() - 1) : v;
@@ -218,14 +229,14 @@ std::vector<Caption> captions_for_labels(const ClipLabels& labels) {
         out.push_back(make_caption(setting.empty() ? d : setting + ": " + d));
         return out;
     }
-    std::string   content = clean(labels.content);
+    std::string content = clean(labels.content);
     ContentPhrase phrase;
     if (auto it = content_phrases().find(content); it != content_phrases().end()) {
         phrase = it->second;
     } else {
         std::string words = content;
         std::replace(words.begin(), words.end(), '-', ' ');
-        std::string first = words.substr(0, words.find(' '));
+        std::string first  = words.substr(0, words.find(' '));
         phrase.verb_phrase = verb_lexicon().count(first) ? describe_as_verb_phrase(words)
                                                          : "does " + article_for(words) + " " + words;
         phrase.alternative = phrase.verb_phrase;
@@ -245,7 +256,8 @@ std::vector<Caption> captions_for_labels(const ClipLabels& labels) {
         std::replace(words.begin(), words.end(), '-', ' ');
         sp = {words, "in a " + words + " way"};
     }
-    out.push_back(make_caption(article_for(sp.adjective) + " " + sp.adjective + " person " + phrase.verb_phrase));
+    out.push_back(
+        make_caption(article_for(sp.adjective) + " " + sp.adjective + " person " + phrase.verb_phrase));
     out.push_back(make_caption("a person " + phrase.verb_phrase + " " + sp.manner));
     out.push_back(make_caption("someone " + phrase.alternative + ", moving " + sp.manner));
     return out;

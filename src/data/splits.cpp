@@ -20,15 +20,18 @@ uint64_t fnv1a(const std::string& s) {
 
 const char* split_name(Split split) {
     switch (split) {
-        case Split::Train: return "train";
-        case Split::Val: return "val";
-        case Split::Test: return "test";
+        case Split::Train:
+            return "train";
+        case Split::Val:
+            return "val";
+        case Split::Test:
+            return "test";
     }
     return "?";
 }
 
 std::vector<Split> assign_splits(const std::vector<TakeKey>& takes, const SplitConfig& config) {
-    std::vector<Split>                      out(takes.size(), Split::Train);
+    std::vector<Split> out(takes.size(), Split::Train);
     std::map<std::string, std::vector<size_t>> groups;
     for (size_t i = 0; i < takes.size(); ++i) groups[takes[i].group].push_back(i);
     for (auto& [_, members] : groups) {
@@ -41,13 +44,16 @@ std::vector<Split> assign_splits(const std::vector<TakeKey>& takes, const SplitC
             n_test      = std::min(n_test, n - 1);
             n_val       = std::min(n_val, n - 1 - n_test);
             for (long k = 0; k < n; ++k)
-                out[members[k]] = k >= n - n_test ? Split::Test : k >= n - n_test - n_val ? Split::Val : Split::Train;
+                out[members[k]] = k >= n - n_test           ? Split::Test
+                                  : k >= n - n_test - n_val ? Split::Val
+                                                            : Split::Train;
         } else {
             for (size_t m : members) {
-                double u = static_cast<double>(fnv1a(takes[m].order_key) >> 11) / static_cast<double>(1ull << 53);
-                out[m]   = u < config.test_fraction                         ? Split::Test
-                           : u < config.test_fraction + config.val_fraction ? Split::Val
-                                                                            : Split::Train;
+                double u =
+                    static_cast<double>(fnv1a(takes[m].order_key) >> 11) / static_cast<double>(1ull << 53);
+                out[m] = u < config.test_fraction                         ? Split::Test
+                         : u < config.test_fraction + config.val_fraction ? Split::Val
+                                                                          : Split::Train;
             }
         }
     }

@@ -37,8 +37,8 @@ struct MultiChild {
 BVHFile joints_to_bvh(const motion::JointPositions& joints, const motion::HmlSkeleton& sk,
                       const JointsToBVHOptions& options) {
     const int J = sk.n_joints(), T = joints.n_frames;
-    PF_EXPECT_INPUT(joints.n_joints == J, (Where{"", 0, "joints"}), "the {} skeleton has {} joints, got {}", sk.name,
-                    J, joints.n_joints);
+    PF_EXPECT_INPUT(joints.n_joints == J, (Where{"", 0, "joints"}), "the {} skeleton has {} joints, got {}",
+                    sk.name, J, joints.n_joints);
     PF_EXPECT_INPUT(T >= 1, (Where{"", 0, "joints"}), "no frames");
     std::vector<std::vector<int>> children(J);
     for (int j = 1; j < J; ++j) children[sk.parents[j]].push_back(j);
@@ -46,7 +46,13 @@ BVHFile joints_to_bvh(const motion::JointPositions& joints, const motion::HmlSke
     // Mean bone lengths and the T-pose.
     std::vector<double> length(J, 0.0);
     for (int j = 1; j < J; ++j) {
-        for (int t = 0; t < T; ++t) length[j] += motion::norm(joints.at(t, j) - joints.at(t, sk.parents[j]));
+        for (int t = 0; t < T; ++t) {
+            double l = motion::norm(joints.at(t, j) - joints.at(t, sk.parents[j]));
+            PF_EXPECT_INPUT(l > 0 && std::isfinite(l), (Where{"", 0, "joints"}),
+                            "frame {}: bone {} -> {} has zero or non-finite length; cannot fit a skeleton", t,
+                            sk.joint_names[sk.parents[j]], sk.joint_names[j]);
+            length[j] += l;
+        }
         length[j] /= T;
     }
     std::vector<Vec3> rest(J);
@@ -92,19 +98,19 @@ BVHFile joints_to_bvh(const motion::JointPositions& joints, const motion::HmlSke
         bj.name   = sk.joint_names[j];
         bj.parent = j == 0 ? -1 : bvh_index[sk.parents[j]];
         bj.offset = j == 0 ? Vec3{0, 0, 0} : rest[j] * s;
-        if (j == 0)
-            bj.channels = {BVHChannel::Xposition, BVHChannel::Yposition, BVHChannel::Zposition};
-        bj.channels.insert(bj.channels.end(), {BVHChannel::Zrotation, BVHChannel::Yrotation, BVHChannel::Xrotation});
+        if (j == 0) bj.channels = {BVHChannel::Xposition, BVHChannel::Yposition, BVHChannel::Zposition};
+        bj.channels.insert(bj.channels.end(),
+                           {BVHChannel::Zrotation, BVHChannel::Yrotation, BVHChannel::Xrotation});
         bj.first_channel = column;
         column += static_cast<int>(bj.channels.size());
         bvh_index[j] = static_cast<int>(bvh.joints.size());
         bvh.joints.push_back(bj);
         if (children[j].empty()) {
             BVHJoint end;
-            end.name     = bj.name + "_End";
-            end.parent   = bvh_index[j];
-            end.offset   = sk.raw_offsets[j] * (0.1 * s);
-            end.end_site = true;
+            end.name          = bj.name + "_End";
+            end.parent        = bvh_index[j];
+            end.offset        = sk.raw_offsets[j] * (0.1 * s);
+            end.end_site      = true;
             end.first_channel = column;
             bvh.joints.push_back(end);
         }
@@ -118,22 +124,23 @@ BVHFile joints_to_bvh(const motion::JointPositions& joints, const motion::HmlSke
             Quat parent = j == 0 ? Quat{} : global[sk.parents[j]];
             if (multi[j].primary >= 0) {
                 const MultiChild& m = multi[j];
-                auto d = [&](int c) { return joints.at(t, c) - joints.at(t, j); };
-                Mat3 f_rest = frame_of(rest[m.primary], rest[m.left] - rest[m.right]);
-                Mat3 f_act  = frame_of(d(m.primary), d(m.left) - d(m.right));
-                global[j]   = motion::matrix_to_quat(mul_transpose(f_act, f_rest));
+                auto d              = [&](int c) { return joints.at(t, c) - joints.at(t, j); };
+                Mat3 f_rest         = frame_of(rest[m.primary], rest[m.left] - rest[m.right]);
+                Mat3 f_act          = frame_of(d(m.primary), d(m.left) - d(m.right));
+                global[j]           = motion::matrix_to_quat(mul_transpose(f_act, f_rest));
             } else if (children[j].size() == 1) {
-                int  c       = children[j][0];
+                int c        = children[j][0];
                 Vec3 current = motion::qrot(parent, rest[c]);
                 Vec3 wanted  = joints.at(t, c) - joints.at(t, j);
                 global[j]    = motion::qnormalize(motion::qmul(motion::qbetween(current, wanted), parent));
             } else {
                 global[j] = parent;
             }
-            Quat   local = motion::qmul(motion::qconj(parent), global[j]);
-            auto   euler = motion::quat_to_euler(motion::EulerOrder::ZYX, local);
-            double* row  = &bvh.values[static_cast<size_t>(t) * column + bvh.joints[bvh_index[j]].first_channel];
-            int     k    = 0;
+            Quat local = motion::qmul(motion::qconj(parent), global[j]);
+            auto euler = motion::quat_to_euler(motion::EulerOrder::ZYX, local);
+            double* row =
+                &bvh.values[static_cast<size_t>(t) * column + bvh.joints[bvh_index[j]].first_channel];
+            int k = 0;
             if (j == 0) {
                 Vec3 p   = joints.at(t, 0) * s;
                 row[k++] = p.x, row[k++] = p.y, row[k++] = p.z;
@@ -141,6 +148,9 @@ BVHFile joints_to_bvh(const motion::JointPositions& joints, const motion::HmlSke
             for (double a : euler) row[k++] = a;
         }
     }
+    for (double v : bvh.values)
+        PF_EXPECT_INPUT(std::isfinite(v), (Where{"", 0, "joints"}),
+                        "the skeleton fit is not finite; check the input");
     return bvh;
 }
 

@@ -11,10 +11,11 @@ namespace {
 
 std::vector<std::string> split_tabs(std::string_view line) {
     std::vector<std::string> out;
-    size_t                   start = 0;
+    size_t start = 0;
     while (true) {
         size_t tab = line.find('\t', start);
-        out.emplace_back(line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start));
+        out.emplace_back(
+            line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start));
         if (tab == std::string_view::npos) break;
         start = tab + 1;
     }
@@ -44,8 +45,8 @@ int LabelTable::value_index(std::string_view name) const {
 LabelTable parse_label_tsv(std::string_view text, const std::string& source) {
     LabelTable table;
     table.source = source;
-    long   line_no = 0;
-    size_t pos     = 0;
+    long line_no = 0;
+    size_t pos   = 0;
     if (text.substr(0, 3) == "\xEF\xBB\xBF") pos = 3;  // UTF-8 BOM from spreadsheet exports
     while (pos < text.size()) {
         size_t end = text.find('\n', pos);
@@ -75,8 +76,10 @@ LabelTable parse_label_tsv(std::string_view text, const std::string& source) {
         LabelTable::Row row{line_no, cells[0], std::vector<std::string>(cells.begin() + 1, cells.end())};
         table.rows.push_back(std::move(row));
     }
-    PF_EXPECT_INPUT(!table.columns.empty(), (Where{source, 0, ""}), "empty labels file: expected a header line");
-    PF_EXPECT_INPUT(!table.rows.empty(), (Where{source, line_no, ""}), "the labels file has a header but no rows");
+    PF_EXPECT_INPUT(!table.columns.empty(), (Where{source, 0, ""}),
+                    "empty labels file: expected a header line");
+    PF_EXPECT_INPUT(!table.rows.empty(), (Where{source, line_no, ""}),
+                    "the labels file has a header but no rows");
     return table;
 }
 

@@ -10,11 +10,11 @@ namespace phasefusion::io {
 // A labels table for `phasefusion import`: tab-separated, a header line, then one row per BVH
 // file with its path (relative to the BVH folder) in the first column and label columns after it.
 struct LabelTable {
-    std::string              source;   // file name, for messages
+    std::string source;                // file name, for messages
     std::vector<std::string> columns;  // header names; columns[0] is the path column
     struct Row {
-        long                     line = 0;  // 1-based line in the file
-        std::string              path;
+        long line = 0;  // 1-based line in the file
+        std::string path;
         std::vector<std::string> values;  // values[i] belongs to columns[i + 1]
     };
     std::vector<Row> rows;

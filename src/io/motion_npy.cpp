@@ -17,7 +17,8 @@ void expect_finite(const NpyArray& a, const std::filesystem::path& path, size_t 
 }  // namespace
 
 motion::JointPositions read_joints_npy(const std::filesystem::path& path, int n_joints) {
-    NpyArray a = read_npy_shaped(path, {-1, n_joints, 3}, fmt::format("joint positions [T, {}, 3]", n_joints));
+    NpyArray a =
+        read_npy_shaped(path, {-1, n_joints, 3}, fmt::format("joint positions [T, {}, 3]", n_joints));
     PF_EXPECT_INPUT(a.shape[0] >= 2, (Where{path.string(), 0, "shape"}), "need at least 2 frames, got {}",
                     a.shape[0]);
     expect_finite(a, path, static_cast<size_t>(n_joints) * 3);
@@ -44,7 +45,8 @@ std::vector<motion::Vec3> read_offsets_npy(const std::filesystem::path& path, in
 }
 
 void write_joints_npy(const std::filesystem::path& path, const motion::JointPositions& joints) {
-    write_npy_f32(path, {static_cast<size_t>(joints.n_frames), static_cast<size_t>(joints.n_joints), size_t{3}},
+    write_npy_f32(path,
+                  {static_cast<size_t>(joints.n_frames), static_cast<size_t>(joints.n_joints), size_t{3}},
                   std::span<const double>(joints.xyz));
 }
 

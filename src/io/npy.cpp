@@ -16,12 +16,14 @@ constexpr std::string_view kMagic = "\x93NUMPY";
 constexpr size_t kMaxHeaderBytes = 1 << 20;
 
 struct Header {
-    std::string         descr;
-    bool                fortran = false;
+    std::string descr;
+    bool fortran = false;
     std::vector<size_t> shape;
 };
 
-Where field(const std::string& source, const std::string& name) { return Where{source, 0, name}; }
+Where field(const std::string& source, const std::string& name) {
+    return Where{source, 0, name};
+}
 
 std::string_view trim(std::string_view s) {
     while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\n')) s.remove_prefix(1);
@@ -34,34 +36,38 @@ std::string_view trim(std::string_view s) {
 std::string_view value_of(std::string_view dict, std::string_view key, const std::string& source) {
     for (char quote : {'\'', '"'}) {
         std::string needle = std::string(1, quote) + std::string(key) + std::string(1, quote);
-        size_t      pos    = dict.find(needle);
+        size_t pos         = dict.find(needle);
         if (pos == std::string_view::npos) continue;
         pos = dict.find(':', pos + needle.size());
-        PF_EXPECT_INPUT(pos != std::string_view::npos, field(source, std::string(key)), "no ':' after the key");
+        PF_EXPECT_INPUT(pos != std::string_view::npos, field(source, std::string(key)),
+                        "no ':' after the key");
         std::string_view rest = trim(dict.substr(pos + 1));
-        size_t           end;
+        size_t end;
         if (!rest.empty() && rest.front() == '(') {
             end = rest.find(')');
-            PF_EXPECT_INPUT(end != std::string_view::npos, field(source, std::string(key)), "unterminated tuple");
+            PF_EXPECT_INPUT(end != std::string_view::npos, field(source, std::string(key)),
+                            "unterminated tuple");
             return rest.substr(0, end + 1);
         }
         if (!rest.empty() && (rest.front() == '\'' || rest.front() == '"')) {
             end = rest.find(rest.front(), 1);
-            PF_EXPECT_INPUT(end != std::string_view::npos, field(source, std::string(key)), "unterminated string");
+            PF_EXPECT_INPUT(end != std::string_view::npos, field(source, std::string(key)),
+                            "unterminated string");
             return rest.substr(1, end - 1);
         }
         end = rest.find_first_of(",}");
         return trim(rest.substr(0, end));
     }
-    PF_FAIL_INPUT(field(source, std::string(key)), "npy header has no '{}' key; is this a NumPy .npy file?", key);
+    PF_FAIL_INPUT(field(source, std::string(key)), "npy header has no '{}' key; is this a NumPy .npy file?",
+                  key);
 }
 
 Header parse_header(std::string_view dict, const std::string& source) {
     Header h;
-    h.descr              = std::string(value_of(dict, "descr", source));
-    std::string_view fo  = value_of(dict, "fortran_order", source);
-    PF_EXPECT_INPUT(fo == "False" || fo == "True", field(source, "fortran_order"), "expected True or False, got '{}'",
-                    fo);
+    h.descr             = std::string(value_of(dict, "descr", source));
+    std::string_view fo = value_of(dict, "fortran_order", source);
+    PF_EXPECT_INPUT(fo == "False" || fo == "True", field(source, "fortran_order"),
+                    "expected True or False, got '{}'", fo);
     h.fortran = fo == "True";
     PF_EXPECT_INPUT(!h.fortran, field(source, "fortran_order"),
                     "Fortran-order arrays are not supported; save with np.ascontiguousarray(x)");
@@ -70,13 +76,14 @@ Header parse_header(std::string_view dict, const std::string& source) {
                     "expected a tuple, got '{}'", shape);
     shape = shape.substr(1, shape.size() - 2);
     while (!trim(shape).empty()) {
-        size_t           comma = shape.find(',');
-        std::string_view item  = trim(shape.substr(0, comma));
+        size_t comma          = shape.find(',');
+        std::string_view item = trim(shape.substr(0, comma));
         if (!item.empty()) {
             size_t v = 0;
             for (char c : item) {
                 PF_EXPECT_INPUT(c >= '0' && c <= '9', field(source, "shape"), "bad dimension '{}'", item);
-                PF_EXPECT_INPUT(v < (size_t{1} << 40), field(source, "shape"), "dimension '{}' is too large", item);
+                PF_EXPECT_INPUT(v < (size_t{1} << 40), field(source, "shape"), "dimension '{}' is too large",
+                                item);
                 v = v * 10 + static_cast<size_t>(c - '0');
             }
             h.shape.push_back(v);
@@ -116,17 +123,17 @@ namespace {
 
 struct ParsedHeader {
     NpyHeader header;
-    bool      swap       = false;
-    size_t    item       = 4;
-    size_t    data_start = 0;
-    size_t    n_values   = 0;
+    bool swap         = false;
+    size_t item       = 4;
+    size_t data_start = 0;
+    size_t n_values   = 0;
 };
 
 // Parses magic, version and header dict from the start of a file; `file_size` bounds the shape.
 ParsedHeader parse_prefix(std::string_view bytes, size_t file_size, const std::string& source) {
     PF_EXPECT_INPUT(bytes.size() >= 10 && bytes.substr(0, 6) == kMagic, field(source, "magic"),
                     "not a NumPy .npy file (no \\x93NUMPY magic)");
-    auto   major = static_cast<unsigned char>(bytes[6]);
+    auto major = static_cast<unsigned char>(bytes[6]);
     size_t header_len, header_start;
     if (major == 1) {
         header_len   = static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
@@ -134,7 +141,8 @@ ParsedHeader parse_prefix(std::string_view bytes, size_t file_size, const std::s
     } else if (major == 2 || major == 3) {
         PF_EXPECT_INPUT(bytes.size() >= 12, field(source, "header"), "truncated header");
         header_len = 0;
-        for (int i = 3; i >= 0; --i) header_len = (header_len << 8) | static_cast<unsigned char>(bytes[8 + i]);
+        for (int i = 3; i >= 0; --i)
+            header_len = (header_len << 8) | static_cast<unsigned char>(bytes[8 + i]);
         header_start = 12;
     } else {
         PF_FAIL_INPUT(field(source, "version"), "unsupported .npy format version {}", major);
@@ -146,16 +154,23 @@ ParsedHeader parse_prefix(std::string_view bytes, size_t file_size, const std::s
     ParsedHeader out;
     out.header.shape   = h.shape;
     std::string_view d = h.descr;
-    PF_EXPECT_INPUT(d.size() == 3 && (d[0] == '<' || d[0] == '>' || d[0] == '|' || d[0] == '='), field(source, "descr"),
+    PF_EXPECT_INPUT(d.size() == 3 && (d[0] == '<' || d[0] == '>' || d[0] == '|' || d[0] == '='),
+                    field(source, "descr"),
                     "unsupported dtype '{}'; expected float32, float64, int32 or int64", d);
-    bool big = d[0] == '>';
-    out.swap = big == (std::endian::native == std::endian::little);
+    bool big              = d[0] == '>';
+    out.swap              = big == (std::endian::native == std::endian::little);
     std::string_view code = d.substr(1);
-    if (code == "f4") out.header.dtype = NpyDType::Float32, out.item = 4;
-    else if (code == "f8") out.header.dtype = NpyDType::Float64, out.item = 8;
-    else if (code == "i8") out.header.dtype = NpyDType::Int64, out.item = 8;
-    else if (code == "i4") out.header.dtype = NpyDType::Int32, out.item = 4;
-    else PF_FAIL_INPUT(field(source, "descr"), "unsupported dtype '{}'; expected float32, float64, int32 or int64", d);
+    if (code == "f4")
+        out.header.dtype = NpyDType::Float32, out.item = 4;
+    else if (code == "f8")
+        out.header.dtype = NpyDType::Float64, out.item = 8;
+    else if (code == "i8")
+        out.header.dtype = NpyDType::Int64, out.item = 8;
+    else if (code == "i4")
+        out.header.dtype = NpyDType::Int32, out.item = 4;
+    else
+        PF_FAIL_INPUT(field(source, "descr"),
+                      "unsupported dtype '{}'; expected float32, float64, int32 or int64", d);
 
     size_t n = 1;
     for (size_t dim : out.header.shape) {
@@ -166,8 +181,8 @@ ParsedHeader parse_prefix(std::string_view bytes, size_t file_size, const std::s
     out.data_start = header_start + header_len;
     out.n_values   = n;
     PF_EXPECT_INPUT(file_size - out.data_start >= n * out.item, field(source, "data"),
-                    "truncated data: shape {} needs {} bytes, the file has {}", shape_to_string(out.header.shape),
-                    n * out.item, file_size - out.data_start);
+                    "truncated data: shape {} needs {} bytes, the file has {}",
+                    shape_to_string(out.header.shape), n * out.item, file_size - out.data_start);
     return out;
 }
 
@@ -175,10 +190,10 @@ ParsedHeader parse_prefix(std::string_view bytes, size_t file_size, const std::s
 
 NpyArray parse_npy(std::string_view bytes, const std::string& source) {
     ParsedHeader ph = parse_prefix(bytes, bytes.size(), source);
-    NpyArray     out;
+    NpyArray out;
     out.dtype         = ph.header.dtype;
     out.shape         = ph.header.shape;
-    bool   swap       = ph.swap;
+    bool swap         = ph.swap;
     size_t item       = ph.item;
     size_t n          = ph.n_values;
     size_t data_start = ph.data_start;
@@ -186,16 +201,26 @@ NpyArray parse_npy(std::string_view bytes, const std::string& source) {
     const char* p = bytes.data() + data_start;
     for (size_t i = 0; i < n; ++i, p += item) {
         switch (out.dtype) {
-            case NpyDType::Float32: out.values[i] = load<float>(p, swap); break;
-            case NpyDType::Float64: out.values[i] = load<double>(p, swap); break;
-            case NpyDType::Int64: out.values[i] = static_cast<double>(load<int64_t>(p, swap)); break;
-            case NpyDType::Int32: out.values[i] = load<int32_t>(p, swap); break;
+            case NpyDType::Float32:
+                out.values[i] = load<float>(p, swap);
+                break;
+            case NpyDType::Float64:
+                out.values[i] = load<double>(p, swap);
+                break;
+            case NpyDType::Int64:
+                out.values[i] = static_cast<double>(load<int64_t>(p, swap));
+                break;
+            case NpyDType::Int32:
+                out.values[i] = load<int32_t>(p, swap);
+                break;
         }
     }
     return out;
 }
 
-NpyArray read_npy(const std::filesystem::path& path) { return parse_npy(read_file(path), path.string()); }
+NpyArray read_npy(const std::filesystem::path& path) {
+    return parse_npy(read_file(path), path.string());
+}
 
 NpyHeader read_npy_header(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
@@ -209,8 +234,8 @@ NpyHeader read_npy_header(const std::filesystem::path& path) {
 
 NpyArray read_npy_shaped(const std::filesystem::path& path, const std::vector<long>& expected,
                          const std::string& what) {
-    NpyArray a  = read_npy(path);
-    bool     ok = a.shape.size() == expected.size();
+    NpyArray a = read_npy(path);
+    bool ok    = a.shape.size() == expected.size();
     for (size_t i = 0; ok && i < expected.size(); ++i)
         ok = expected[i] < 0 || a.shape[i] == static_cast<size_t>(expected[i]);
     PF_EXPECT_INPUT(ok, field(path.string(), "shape"), "expected {}, got {}", what, shape_to_string(a.shape));

@@ -14,7 +14,7 @@ enum class NpyDType { Float32, Float64, Int64, Int32 };
 // An .npy array read into memory. Values are converted to double whatever the stored dtype, so
 // callers index one type; `dtype` tells what the file held. C order only.
 struct NpyArray {
-    NpyDType            dtype = NpyDType::Float32;
+    NpyDType dtype = NpyDType::Float32;
     std::vector<size_t> shape;
     std::vector<double> values;  // row-major, product(shape) values
 
@@ -28,7 +28,7 @@ NpyArray read_npy(const std::filesystem::path& path);
 // The dtype and shape from the header alone (reads a few hundred bytes), with the file length
 // checked against them: for listing large datasets quickly.
 struct NpyHeader {
-    NpyDType            dtype = NpyDType::Float32;
+    NpyDType dtype = NpyDType::Float32;
     std::vector<size_t> shape;
 };
 NpyHeader read_npy_header(const std::filesystem::path& path);
@@ -40,10 +40,10 @@ NpyArray read_npy_shaped(const std::filesystem::path& path, const std::vector<lo
                          const std::string& what);
 
 // Writes float32 (C order, little-endian, format 1.0) atomically.
-void        write_npy_f32(const std::filesystem::path& path, const std::vector<size_t>& shape,
-                          std::span<const float> values);
-void        write_npy_f32(const std::filesystem::path& path, const std::vector<size_t>& shape,
-                          std::span<const double> values);
+void write_npy_f32(const std::filesystem::path& path, const std::vector<size_t>& shape,
+                   std::span<const float> values);
+void write_npy_f32(const std::filesystem::path& path, const std::vector<size_t>& shape,
+                   std::span<const double> values);
 std::string format_npy_f32(const std::vector<size_t>& shape, std::span<const float> values);
 
 std::string shape_to_string(const std::vector<size_t>& shape);

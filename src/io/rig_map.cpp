@@ -171,7 +171,8 @@ const std::vector<RigMap>& builtin_maps() {
         smpl.name            = "smpl";
         smpl.origin          = "built-in";
         smpl.metres_per_unit = 0.01;
-        for (int i = 0; i < kSmplJointCount; ++i) smpl.joints[i] = RigSource{std::string(kSmplNames[i]), "", 0, 0};
+        for (int i = 0; i < kSmplJointCount; ++i)
+            smpl.joints[i] = RigSource{std::string(kSmplNames[i]), "", 0, 0};
         out.push_back(std::move(smpl));
         return out;
     }();

@@ -8,8 +8,12 @@ namespace phasefusion::motion {
 
 HmlLayout::HmlLayout(int joints) : n_joints(joints) {
     PF_CHECK(joints >= 2, "a skeleton needs at least 2 joints, got {}", joints);
-    int at               = 0;
-    auto next            = [&](int size) { Slice s{at, size}; at += size; return s; };
+    int at    = 0;
+    auto next = [&](int size) {
+        Slice s{at, size};
+        at += size;
+        return s;
+    };
     root_rot_velocity    = next(1);
     root_linear_velocity = next(2);
     root_y               = next(1);
@@ -21,9 +25,12 @@ HmlLayout::HmlLayout(int joints) : n_joints(joints) {
 }
 
 std::vector<std::pair<std::string, Slice>> HmlLayout::named_slices() const {
-    return {{"root_rot_velocity", root_rot_velocity}, {"root_linear_velocity", root_linear_velocity},
-            {"root_y", root_y},                       {"ric", ric},
-            {"rot6d", rot6d},                         {"local_velocity", local_velocity},
+    return {{"root_rot_velocity", root_rot_velocity},
+            {"root_linear_velocity", root_linear_velocity},
+            {"root_y", root_y},
+            {"ric", ric},
+            {"rot6d", rot6d},
+            {"local_velocity", local_velocity},
             {"foot_contact", foot_contact}};
 }
 

@@ -22,9 +22,9 @@ struct Slice {
 //   local_velocity (J x 3): per-frame joint displacement in the heading frame
 //   foot_contact (4): fid_l then fid_r
 struct HmlLayout {
-    int   n_joints = 0;
+    int n_joints = 0;
     Slice root_rot_velocity, root_linear_velocity, root_y, ric, rot6d, local_velocity, foot_contact;
-    int   dim = 0;
+    int dim = 0;
 
     explicit HmlLayout(int joints);
 

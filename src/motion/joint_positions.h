@@ -10,8 +10,8 @@ namespace phasefusion::motion {
 // Global joint positions of a clip: [n_frames, n_joints, 3], row-major, double precision. Units and
 // axes are the producer's to state (HumanML3D: metres, Y up).
 struct JointPositions {
-    int                 n_frames = 0;
-    int                 n_joints = 0;
+    int n_frames = 0;
+    int n_joints = 0;
     std::vector<double> xyz;  // [n_frames, n_joints, 3]
 
     JointPositions() = default;

@@ -4,7 +4,7 @@ namespace phasefusion::motion {
 
 Quat matrix_to_quat(const Mat3& m) {
     double trace = m[0][0] + m[1][1] + m[2][2];
-    Quat   q;
+    Quat q;
     if (trace > 0) {
         double s = std::sqrt(trace + 1.0) * 2;
         q        = {0.25 * s, (m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s};

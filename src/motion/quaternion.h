@@ -17,12 +17,18 @@ struct Vec3 {
     Vec3& operator+=(const Vec3& o) { return *this = *this + o; }
 };
 
-inline double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline Vec3   cross(const Vec3& a, const Vec3& b) {
+inline double dot(const Vec3& a, const Vec3& b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+inline Vec3 cross(const Vec3& a, const Vec3& b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
-inline Vec3   normalize(const Vec3& a) { return a * (1.0 / norm(a)); }
+inline double norm(const Vec3& a) {
+    return std::sqrt(dot(a, a));
+}
+inline Vec3 normalize(const Vec3& a) {
+    return a * (1.0 / norm(a));
+}
 
 struct Quat {
     double w = 1, x = 0, y = 0, z = 0;
@@ -32,7 +38,9 @@ inline Quat qmul(const Quat& a, const Quat& b) {
     return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
             a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
-inline Quat qconj(const Quat& q) { return {q.w, -q.x, -q.y, -q.z}; }
+inline Quat qconj(const Quat& q) {
+    return {q.w, -q.x, -q.y, -q.z};
+}
 inline Quat qnormalize(const Quat& q) {
     double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
     return {q.w / n, q.x / n, q.y / n, q.z / n};
@@ -49,7 +57,7 @@ inline Vec3 qrot(const Quat& q, const Vec3& v) {
 // The minimal-arc rotation taking direction a onto direction b, as HumanML3D's qbetween:
 // normalize([|a||b| + a.b, a x b]). w >= 0 always; NaN when a = -b exactly.
 inline Quat qbetween(const Vec3& a, const Vec3& b) {
-    Vec3   v = cross(a, b);
+    Vec3 v   = cross(a, b);
     double w = std::sqrt(dot(a, a) * dot(b, b)) + dot(a, b);
     return qnormalize({w, v.x, v.y, v.z});
 }

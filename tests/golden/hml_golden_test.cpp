@@ -1,13 +1,12 @@
 // Golden tests against ../shared/golden/hml3d: HumanML3D's process_file and recover_from_ric run
 // unchanged on the stored inputs. Tolerances follow golden/README.md section 1.5. Every case listed
 // in cases.json is checked, so a replaced golden folder with other cases is checked the same way.
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
 #include "io/motion_npy.h"
@@ -27,7 +26,7 @@ using motion::JointPositions;
 const std::string kDir = "golden/hml3d/";
 
 struct Mismatch {
-    double      max_abs = 0;
+    double max_abs = 0;
     std::string where;
 };
 
@@ -40,8 +39,8 @@ Mismatch compare_joints(const std::vector<double>& got, const io::NpyArray& want
         if (!(d <= m.max_abs)) {
             m.max_abs = std::isnan(d) ? INFINITY : d;
             size_t f  = i / (n_joints * 3);
-            m.where   = fmt::format("frame {}, joint {}, axis {}: {} vs {}", f, (i / 3) % n_joints, "xyz"[i % 3],
-                                    got[i], want.values[i]);
+            m.where   = fmt::format("frame {}, joint {}, axis {}: {} vs {}", f, (i / 3) % n_joints,
+                                    "xyz"[i % 3], got[i], want.values[i]);
         }
     }
     return m;
@@ -66,7 +65,8 @@ TEST(HmlGoldenCases, ListIsNotEmpty) {
 
 TEST(HmlGoldenCases, TargetOffsetsMatchBuiltIn) {
     for (const auto* sk : {&motion::t2m_skeleton(), &motion::kit_skeleton()}) {
-        auto offsets = io::read_offsets_npy(test::shared_path(kDir + sk->name + "_tgt_offsets.npy"), sk->n_joints());
+        auto offsets =
+            io::read_offsets_npy(test::shared_path(kDir + sk->name + "_tgt_offsets.npy"), sk->n_joints());
         for (int j = 0; j < sk->n_joints(); ++j) {
             EXPECT_EQ(offsets[j].x, sk->target_offsets[j].x) << sk->name << " joint " << j;
             EXPECT_EQ(offsets[j].y, sk->target_offsets[j].y) << sk->name << " joint " << j;
@@ -78,7 +78,7 @@ TEST(HmlGoldenCases, TargetOffsetsMatchBuiltIn) {
 TEST(HmlGoldenCases, TargetOffsetsFromSourcePose) {
     // t2m_tgt_offsets = get_offsets_joints(joints_000021[0]) as float32.
     const auto& sk = motion::t2m_skeleton();
-    auto        a  = io::read_npy(test::shared_path(kDir + "t2m_tgt_source_000021_frame0.npy"));
+    auto a         = io::read_npy(test::shared_path(kDir + "t2m_tgt_source_000021_frame0.npy"));
     ASSERT_EQ(a.shape, (std::vector<size_t>{22, 3}));
     JointPositions pose(1, 22);
     pose.xyz     = a.values;
@@ -91,15 +91,18 @@ TEST(HmlGoldenCases, TargetOffsetsFromSourcePose) {
 }
 
 TEST_P(HmlGolden, FeaturesUniformGlobalRecover) {
-    auto                       cases = load_cases();
-    const auto&                c     = cases["cases"][GetParam()];
-    const motion::HmlSkeleton& sk    = skeleton_of(c);
-    const int                  J     = sk.n_joints();
-    const bool                 kit   = sk.name == "kit";
-    auto file = [&](const char* key) { return test::shared_path(kDir + c["files"][key]["file"].get<std::string>()); };
+    auto cases                    = load_cases();
+    const auto& c                 = cases["cases"][GetParam()];
+    const motion::HmlSkeleton& sk = skeleton_of(c);
+    const int J                   = sk.n_joints();
+    const bool kit                = sk.name == "kit";
+    auto file                     = [&](const char* key) {
+        return test::shared_path(kDir + c["files"][key]["file"].get<std::string>());
+    };
 
     auto joints = io::read_joints_npy(file("joints"), J);
-    auto target = io::read_offsets_npy(test::shared_path(kDir + c["params"]["target_offsets"].get<std::string>()), J);
+    auto target =
+        io::read_offsets_npy(test::shared_path(kDir + c["params"]["target_offsets"].get<std::string>()), J);
     auto result = motion::extract_hml_features(joints, sk, target);
 
     if (c.contains("scale_rt")) EXPECT_NEAR(result.scale_rt, c["scale_rt"].get<double>(), 1e-6);
@@ -119,13 +122,14 @@ TEST_P(HmlGolden, FeaturesUniformGlobalRecover) {
     // Features: continuous columns within tolerance, contacts exact.
     auto want = io::read_features_npy(file("feats"), sk.feature_dim());
     ASSERT_EQ(want.n_frames, result.features.n_frames);
-    HmlLayout           layout(J);
+    HmlLayout layout(J);
     std::vector<double> col_max(layout.dim, 0.0);
     for (int t = 0; t < want.n_frames; ++t)
-        for (int k = 0; k < layout.dim; ++k) col_max[k] = std::max<double>(col_max[k], std::abs(want.row(t)[k]));
-    double      worst = 0, worst_rel = 0;
+        for (int k = 0; k < layout.dim; ++k)
+            col_max[k] = std::max<double>(col_max[k], std::abs(want.row(t)[k]));
+    double worst = 0, worst_rel = 0;
     std::string worst_where;
-    int         contact_flips = 0;
+    int contact_flips = 0;
     for (int t = 0; t < want.n_frames; ++t) {
         for (int k = 0; k < layout.dim; ++k) {
             double d = std::abs(double(result.features.row(t)[k]) - want.row(t)[k]);
@@ -147,7 +151,8 @@ TEST_P(HmlGolden, FeaturesUniformGlobalRecover) {
     if (c.contains("contacts_sum")) {
         for (int k = 0; k < 4; ++k) {
             double sum = 0;
-            for (int t = 0; t < want.n_frames; ++t) sum += result.features.row(t)[layout.foot_contact.begin + k];
+            for (int t = 0; t < want.n_frames; ++t)
+                sum += result.features.row(t)[layout.foot_contact.begin + k];
             EXPECT_EQ(sum, c["contacts_sum"][k].get<double>()) << "contact column " << k;
         }
     }
@@ -160,8 +165,8 @@ TEST_P(HmlGolden, FeaturesUniformGlobalRecover) {
     EXPECT_LE(m1.max_abs, kit ? 1e-3 : 1e-6) << "recover(golden feats): " << m1.where;
     auto m2 = compare_joints(motion::recover_from_ric(result.features, J).xyz, want_recover, J);
     EXPECT_LE(m2.max_abs, kit ? 5e-2 : 2e-4) << "recover(our feats): " << m2.where;
-    std::cout << GetParam() << " recover(golden feats) max abs " << m1.max_abs << ", end to end " << m2.max_abs
-              << "\n";
+    std::cout << GetParam() << " recover(golden feats) max abs " << m1.max_abs << ", end to end "
+              << m2.max_abs << "\n";
 }
 
 std::vector<std::string> case_names() {
@@ -178,7 +183,7 @@ std::vector<std::string> case_names() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, HmlGolden, ::testing::ValuesIn(case_names()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& test_info) { return test_info.param; });
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(HmlGolden);
 
 TEST(HmlGoldenOfficial, Recover012314MatchesNewJoints) {

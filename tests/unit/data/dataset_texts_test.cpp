@@ -9,7 +9,8 @@ namespace {
 
 TEST(DatasetTexts, ParsesHumanML3DLinesIncludingNanTimes) {
     std::string text =
-        "a man kicks with his left leg.#a/DET man/NOUN kick/VERB with/ADP his/DET left/ADJ leg/NOUN#0.0#0.0\r\n"
+        "a man kicks with his left leg.#a/DET man/NOUN kick/VERB with/ADP his/DET left/ADJ "
+        "leg/NOUN#0.0#0.0\r\n"
         "\n"
         "a person walks then turns.#a/DET person/NOUN walk/VERB#1.5#4.25\n"
         "someone jumps#someone/PRON jump/VERB#nan#nan\n";

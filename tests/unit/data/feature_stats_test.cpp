@@ -8,7 +8,7 @@ namespace phasefusion::data {
 namespace {
 
 TEST(FeatureStats, MeanAndGroupAveragedPopulationStd) {
-    motion::HmlLayout     layout(22);
+    motion::HmlLayout layout(22);
     motion::FeatureFrames a(2, layout.dim), b(1, layout.dim);
     // ric column 0 takes 0, 2, 4 (std sqrt(8/3)); ric column 1 is constant; others are 0.
     a.row(0)[layout.ric.begin] = 0, a.row(1)[layout.ric.begin] = 2, b.row(0)[layout.ric.begin] = 4;

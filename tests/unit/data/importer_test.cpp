@@ -26,10 +26,10 @@ const char* kBandai = "data/bandai/dataset-2";
 // Seven takes of one cell and one of another: enough for every split.
 fs::path write_bandai_labels(const test::TempDir& dir) {
     std::string tsv = "path\tcontent\tstyle\ttake\n", walks, run;
-    auto        idx = read_file(test::shared_path(std::string(kBandai) + "/index.tsv"));
-    int         n_walk = 0;
+    auto idx        = read_file(test::shared_path(std::string(kBandai) + "/index.tsv"));
+    int n_walk      = 0;
     for (size_t pos = idx.find('\n') + 1; pos < idx.size();) {
-        size_t      end  = idx.find('\n', pos);
+        size_t end       = idx.find('\n', pos);
         std::string line = idx.substr(pos, end - pos);
         pos              = end + 1;
         std::string row  = line.substr(0, line.rfind('\t')) + "\n";  // drop the frames column
@@ -43,7 +43,7 @@ fs::path write_bandai_labels(const test::TempDir& dir) {
 
 TEST(Importer, BandaiTakesBecomeAHumanML3DFolder) {
     test::TempDir dir;
-    ImportConfig  c;
+    ImportConfig c;
     c.bvh_dir = test::shared_path(kBandai);
     c.labels  = write_bandai_labels(dir);
     c.out     = dir / "ds";
@@ -54,9 +54,10 @@ TEST(Importer, BandaiTakesBecomeAHumanML3DFolder) {
     EXPECT_EQ(s.rigs["bandai"], 8u);
 
     DatasetDir ds(c.out);
-    auto       all = ds.split_ids("all");
+    auto all = ds.split_ids("all");
     EXPECT_EQ(all.size(), s.n_clips);
-    EXPECT_EQ(ds.split_ids("train").size() + ds.split_ids("val").size() + ds.split_ids("test").size(), all.size());
+    EXPECT_EQ(ds.split_ids("train").size() + ds.split_ids("val").size() + ds.split_ids("test").size(),
+              all.size());
     EXPECT_GE(ds.split_ids("test").size(), 2u);
     auto mean = ds.read_mean(), std = ds.read_std();
     ASSERT_EQ(mean.size(), 263u);
@@ -87,10 +88,11 @@ TEST(Importer, BandaiTakesBecomeAHumanML3DFolder) {
 
 TEST(Importer, ExportedBVHReadsBackToTheSameJointsWithinOneMillimetre) {
     test::TempDir dir;
-    ImportConfig  c;
+    ImportConfig c;
     c.bvh_dir = test::shared_path(kBandai);
-    std::string tsv = "path\tcontent\tstyle\ndata/dataset-2_walk_normal_002.bvh\twalk\tnormal\n"
-                      "data/dataset-2_wave-both-hands_active_003.bvh\twave-both-hands\tactive\n";
+    std::string tsv =
+        "path\tcontent\tstyle\ndata/dataset-2_walk_normal_002.bvh\twalk\tnormal\n"
+        "data/dataset-2_wave-both-hands_active_003.bvh\twave-both-hands\tactive\n";
     write_file_atomic(dir / "labels.tsv", tsv);
     c.labels = dir / "labels.tsv";
     c.out    = dir / "ds";
@@ -98,13 +100,13 @@ TEST(Importer, ExportedBVHReadsBackToTheSameJointsWithinOneMillimetre) {
     import_bvh_dataset(c);
     DatasetDir ds(c.out);
     const auto& sk = motion::t2m_skeleton();
-    double      worst = 0;
+    double worst   = 0;
     for (const auto& id : ds.split_ids("all")) {
         auto joints = ds.read_joints(id);
         io::write_bvh(dir / (id + ".bvh"), io::joints_to_bvh(joints, sk));
-        io::BVHFile bvh  = io::read_bvh(dir / (id + ".bvh"));
-        auto        back = io::bvh_positions(bvh);
-        auto        hier = io::bvh_skeleton(bvh);
+        io::BVHFile bvh = io::read_bvh(dir / (id + ".bvh"));
+        auto back       = io::bvh_positions(bvh);
+        auto hier       = io::bvh_skeleton(bvh);
         ASSERT_EQ(back.n_frames, joints.n_frames);
         for (int j = 0; j < sk.n_joints(); ++j) {
             int b = hier.find(sk.joint_names[j]);

@@ -25,8 +25,8 @@ TEST(LabelCaptions, DescriptionsConjugateLeadingVerbs) {
 }
 
 TEST(LabelCaptions, TokensAreLemmatisedWithCoarsePos) {
-    auto t = tag_tokens("a person walks and turns left happily");
-    std::vector<std::string> want = {"a/DET",    "person/NOUN", "walk/VERB", "and/CCONJ",
+    auto t                        = tag_tokens("a person walks and turns left happily");
+    std::vector<std::string> want = {"a/DET",     "person/NOUN", "walk/VERB",  "and/CCONJ",
                                      "turn/VERB", "left/ADJ",    "happily/ADV"};
     EXPECT_EQ(t, want);
 }

@@ -9,8 +9,9 @@ namespace phasefusion::io {
 namespace {
 
 TEST(LabelTsv, ParsesHeaderRowsBomAndCrlf) {
-    auto t = parse_label_tsv("\xEF\xBB\xBFpath\tcontent\tstyle\r\n\r\na.bvh\twalk\tnormal\r\n# note\nb.bvh\trun\t\n",
-                             "labels.tsv");
+    auto t = parse_label_tsv(
+        "\xEF\xBB\xBFpath\tcontent\tstyle\r\n\r\na.bvh\twalk\tnormal\r\n# note\nb.bvh\trun\t\n",
+        "labels.tsv");
     EXPECT_EQ(t.columns, (std::vector<std::string>{"path", "content", "style"}));
     ASSERT_EQ(t.rows.size(), 2u);
     EXPECT_EQ(t.rows[0].line, 3);

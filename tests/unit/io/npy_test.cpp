@@ -13,7 +13,7 @@ namespace {
 
 std::string npy_bytes(const std::string& dict, const std::string& data) {
     std::string d = dict;
-    size_t      total = 10 + d.size() + 1;
+    size_t total  = 10 + d.size() + 1;
     d.append((64 - total % 64) % 64, ' ');
     d += '\n';
     std::string out("\x93NUMPY\x01\x00", 8);
@@ -27,7 +27,7 @@ std::string f32(std::initializer_list<float> v) {
 }
 
 TEST(Npy, WriteThenReadRoundTrips) {
-    test::TempDir      dir;
+    test::TempDir dir;
     std::vector<float> v = {1.5f, -2.f, 3.25f, 0.f, 1e-7f, 7.f};
     write_npy_f32(dir / "a.npy", {2, 3}, std::span<const float>(v));
     NpyArray a = read_npy(dir / "a.npy");
@@ -54,14 +54,15 @@ TEST(Npy, BigEndianAndFloat64AndInt64) {
     std::string be("\x3f\xc0\x00\x00", 4);  // 1.5f big-endian
     auto a = parse_npy(npy_bytes("{'descr': '>f4', 'fortran_order': False, 'shape': (1,), }", be), "be.npy");
     EXPECT_EQ(a.values[0], 1.5);
-    double      x = -0.25;
+    double x = -0.25;
     std::string d8(reinterpret_cast<const char*>(&x), 8);
     auto b = parse_npy(npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (1, 1), }", d8), "d.npy");
     EXPECT_EQ(b.values[0], -0.25);
-    int64_t     k = 42;
+    int64_t k = 42;
     std::string i8(reinterpret_cast<const char*>(&k), 8);
-    EXPECT_EQ(parse_npy(npy_bytes("{'descr': '<i8', 'fortran_order': False, 'shape': (1,), }", i8), "i").values[0],
-              42.0);
+    EXPECT_EQ(
+        parse_npy(npy_bytes("{'descr': '<i8', 'fortran_order': False, 'shape': (1,), }", i8), "i").values[0],
+        42.0);
 }
 
 void expect_bad(const std::string& bytes, const std::string& field) {
@@ -92,7 +93,7 @@ TEST(Npy, BrokenFilesNameTheField) {
 }
 
 TEST(MotionNpy, ShapeAndFinitenessChecksNameTheFile) {
-    test::TempDir      dir;
+    test::TempDir dir;
     std::vector<float> v(2 * 21 * 3, 0.f);
     write_npy_f32(dir / "j.npy", {2, 21, 3}, std::span<const float>(v));
     EXPECT_NO_THROW(read_joints_npy(dir / "j.npy", 21));
@@ -100,8 +101,9 @@ TEST(MotionNpy, ShapeAndFinitenessChecksNameTheFile) {
         read_joints_npy(dir / "j.npy", 22);
         FAIL();
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("j.npy: shape: expected joint positions [T, 22, 3], got [2, 21, 3]"),
-                  std::string::npos)
+        EXPECT_NE(
+            std::string(e.what()).find("j.npy: shape: expected joint positions [T, 22, 3], got [2, 21, 3]"),
+            std::string::npos)
             << e.what();
     }
     v[5] = std::numeric_limits<float>::quiet_NaN();

@@ -1,11 +1,12 @@
 // Invariants of the feature extraction beyond the golden cases: rigid-motion invariance, exact
 // recovery where the heading never wraps, and the documented reference quirks.
+#include "motion/hml_features.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "core/error.h"
-#include "motion/hml_features.h"
 #include "motion/hml_layout.h"
 #include "motion/hml_recover.h"
 
@@ -15,20 +16,20 @@ namespace {
 // A T-pose on the target skeleton walking along +X while turning slowly (less than 180 degrees
 // overall, so no heading wrap), with a swinging leg so contacts change.
 JointPositions walking_clip(int T, double yaw_per_frame) {
-    const auto&    sk = t2m_skeleton();
+    const auto& sk = t2m_skeleton();
     JointPositions out(T, sk.n_joints());
     for (int t = 0; t < T; ++t) {
-        Quat   yaw = qaxis_angle({0, 1, 0}, 0.3 + yaw_per_frame * t);
-        Quat   leg = qaxis_angle({1, 0, 0}, 0.4 * std::sin(0.3 * t));
+        Quat yaw = qaxis_angle({0, 1, 0}, 0.3 + yaw_per_frame * t);
+        Quat leg = qaxis_angle({1, 0, 0}, 0.4 * std::sin(0.3 * t));
         std::vector<Vec3> p(sk.n_joints());
         std::vector<Quat> g(sk.n_joints());
         p[0] = {0.02 * t, 0.95, 0.01 * t};
         g[0] = yaw;
         for (int j = 1; j < sk.n_joints(); ++j) {
-            int  parent = sk.parents[j];
-            Quat local  = (j == 4 || j == 7) ? leg : Quat{};
-            g[j]        = qmul(g[parent], local);
-            p[j]        = p[parent] + qrot(g[parent], sk.target_offsets[j]);
+            int parent = sk.parents[j];
+            Quat local = (j == 4 || j == 7) ? leg : Quat{};
+            g[j]       = qmul(g[parent], local);
+            p[j]       = p[parent] + qrot(g[parent], sk.target_offsets[j]);
         }
         for (int j = 0; j < sk.n_joints(); ++j) out.set(t, j, p[j]);
     }
@@ -38,7 +39,7 @@ JointPositions walking_clip(int T, double yaw_per_frame) {
 TEST(HmlFeatures, InvariantToYawAndTranslationOfTheInput) {
     JointPositions a = walking_clip(60, 0.01);
     JointPositions b = a;
-    Quat           q = qaxis_angle({0, 1, 0}, 1.1);
+    Quat q           = qaxis_angle({0, 1, 0}, 1.1);
     for (int t = 0; t < b.n_frames; ++t)
         for (int j = 0; j < b.n_joints; ++j) b.set(t, j, qrot(q, a.at(t, j)) + Vec3{3.0, 0.2, -1.0});
     auto fa = extract_hml_features(a, t2m_skeleton()).features;
@@ -58,7 +59,7 @@ TEST(HmlFeatures, RecoverGivesGlobalPositionsWithoutHeadingWrap) {
 }
 
 TEST(HmlFeatures, FloorOriginAndFacing) {
-    auto r = extract_hml_features(walking_clip(40, 0.0), t2m_skeleton());
+    auto r       = extract_hml_features(walking_clip(40, 0.0), t2m_skeleton());
     double min_y = 1e9;
     for (size_t i = 1; i < r.global.xyz.size(); i += 3) min_y = std::min(min_y, r.global.xyz[i]);
     EXPECT_NEAR(min_y, 0.0, 1e-12);
@@ -75,7 +76,7 @@ TEST(HmlFeatures, T2mContactsUseStrictSquaredDisplacementThreshold) {
     JointPositions clip(10, 22);
     for (int t = 0; t < 10; ++t)
         for (int j = 0; j < 22; ++j) clip.set(t, j, still.at(0, j));
-    auto      f = extract_hml_features(clip, t2m_skeleton()).features;
+    auto f = extract_hml_features(clip, t2m_skeleton()).features;
     HmlLayout l(22);
     for (int t = 0; t < f.n_frames; ++t)
         for (int k = 0; k < 4; ++k) EXPECT_EQ(f.row(t)[l.foot_contact.begin + k], 1.f);

@@ -42,7 +42,8 @@ TEST(HmlSkeleton, ParentsPrecedeChildrenAndChainsFollowParents) {
         EXPECT_EQ(sk->parents[0], -1);
         for (int j = 1; j < sk->n_joints(); ++j) EXPECT_LT(sk->parents[j], j) << sk->name;
         for (const auto& chain : sk->kinematic_chain)
-            for (size_t i = 1; i < chain.size(); ++i) EXPECT_EQ(sk->parents[chain[i]], chain[i - 1]) << sk->name;
+            for (size_t i = 1; i < chain.size(); ++i)
+                EXPECT_EQ(sk->parents[chain[i]], chain[i - 1]) << sk->name;
         EXPECT_EQ(static_cast<int>(sk->target_offsets.size()), sk->n_joints());
     }
     EXPECT_THROW(skeleton_by_name("smplx"), Error);

@@ -8,7 +8,7 @@ namespace phasefusion::motion {
 namespace {
 
 TEST(Quaternion, QbetweenMapsDirectionsAndHasNonNegativeW) {
-    std::mt19937                     rng(1);
+    std::mt19937 rng(1);
     std::normal_distribution<double> n;
     for (int i = 0; i < 200; ++i) {
         Vec3 a{n(rng), n(rng), n(rng)}, b{n(rng), n(rng), n(rng)};
@@ -23,12 +23,12 @@ TEST(Quaternion, QbetweenMapsDirectionsAndHasNonNegativeW) {
 }
 
 TEST(Quaternion, MatrixRoundTripAndComposition) {
-    std::mt19937                     rng(2);
+    std::mt19937 rng(2);
     std::normal_distribution<double> n;
     for (int i = 0; i < 200; ++i) {
-        Quat a = qnormalize({n(rng), n(rng), n(rng), n(rng)});
-        Quat b = qnormalize({n(rng), n(rng), n(rng), n(rng)});
-        Quat r = matrix_to_quat(quat_to_matrix(a));
+        Quat a      = qnormalize({n(rng), n(rng), n(rng), n(rng)});
+        Quat b      = qnormalize({n(rng), n(rng), n(rng), n(rng)});
+        Quat r      = matrix_to_quat(quat_to_matrix(a));
         double sign = (r.w * a.w + r.x * a.x + r.y * a.y + r.z * a.z) < 0 ? -1 : 1;
         EXPECT_NEAR(r.w * sign, a.w, 1e-12);
         EXPECT_NEAR(r.x * sign, a.x, 1e-12);
