@@ -1,4 +1,5 @@
 add_library(pf_io STATIC
+    bundle_file.cpp
     bvh_reader.cpp
     bvh_writer.cpp
     joints_to_bvh.cpp

@@ -1,4 +1,5 @@
 pf_add_test_executable(test_io unit
+    bundle_file_test.cpp
     bvh_reader_test.cpp
     bvh_writer_test.cpp
     label_tsv_test.cpp
