@@ -38,6 +38,7 @@ add_subdirectory(src/core)
 add_subdirectory(src/motion)
 add_subdirectory(src/io)
 add_subdirectory(src/data)
+add_subdirectory(src/phase)
 add_subdirectory(apps/phasefusion)
 
 if(PF_BUILD_TESTS)

@@ -11,7 +11,7 @@ packages=(
     build-essential cmake ninja-build ccache git pkg-config
     libtorch-dev libgoogle-perftools-dev
     libgtest-dev libgmock-dev googletest
-    libfmt-dev nlohmann-json3-dev libcli11-dev
+    libfmt-dev nlohmann-json3-dev libcli11-dev libcairo2-dev
     clang libclang-rt-14-dev clang-format
 )
 

@@ -1,0 +1,34 @@
+#include <cstdio>
+
+#include "command.h"
+#include "core/atomic_file.h"
+#include "pae_flags.h"
+#include "phase/pae_trainer.h"
+
+namespace phasefusion::cli {
+
+RunFn setup_train_pae(CLI::App& app) {
+    auto o     = std::make_shared<phase::PAETrainOptions>();
+    auto flags = std::make_shared<PAEFlags>();
+    auto data = std::make_shared<std::string>(), out = std::make_shared<std::string>();
+    app.add_option("--data", *data, "Dataset folder (HumanML3D layout, with Mean.npy/Std.npy)")->required();
+    app.add_option("--out", *out, "Model folder: pae.pfb, checkpoint.pfb, train_log.jsonl")->required();
+    flags->add_to(app);
+    app.add_flag("--restart", o->restart, "Ignore an existing checkpoint in --out and start over");
+    app.add_flag("--no-progress", o->quiet, "No progress bar");
+    return [o, flags, data, out]() {
+        o->data_dir  = *data;
+        o->model_dir = *out;
+        o->config    = flags->resolve();
+        auto s       = phase::train_pae(*o);
+        std::fprintf(
+            stderr,
+            "train-pae: %d steps (resumed from %d) in %.0f s; train loss %.4f, val loss %.4f; %d train "
+            "windows, %d val windows; model %s/pae.pfb\n",
+            s.steps, s.resumed_from, s.seconds, s.train_loss, s.val_loss, s.n_train_windows, s.n_val_windows,
+            o->model_dir.string().c_str());
+        return 0;
+    };
+}
+
+}  // namespace phasefusion::cli

@@ -1,0 +1,363 @@
+#include "phase/pae_trainer.h"
+
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/cancel.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/progress.h"
+#include "core/runtime.h"
+#include "data/dataset_dir.h"
+#include "io/bundle_file.h"
+#include "motion/hml_layout.h"
+#include "phase/pae_data.h"
+#include "phase/pae_model.h"
+#include "phase/torch_hml.h"
+
+namespace phasefusion::phase {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kModelFile      = "pae.pfb";
+constexpr const char* kCheckpointFile = "checkpoint.pfb";
+constexpr const char* kLogFile        = "train_log.jsonl";
+
+std::vector<float> to_vector(const torch::Tensor& t) {
+    auto c = t.detach().contiguous().to(torch::kFloat);
+    return {c.data_ptr<float>(), c.data_ptr<float>() + c.numel()};
+}
+
+std::vector<int64_t> shape_of(const torch::Tensor& t) {
+    return t.sizes().vec();
+}
+
+void add_tensor(io::BundleWriter& w, const std::string& name, const torch::Tensor& t) {
+    auto v = to_vector(t);
+    w.add_f32(name, shape_of(t), v);
+}
+
+void load_tensor(const io::BundleReader& r, const std::string& name, torch::Tensor& dst) {
+    auto v = r.f32(name, shape_of(dst));
+    torch::NoGradGuard no_grad;
+    dst.copy_(torch::from_blob(v.data(), dst.sizes(), torch::kFloat));
+}
+
+struct Losses {
+    torch::Tensor total, feature, local, global;
+};
+
+// Eq. 4 on real frames only: feature MSE + lambda_local * root-relative joints + lambda_global * FK.
+Losses compute_losses(const torch::Tensor& pred_norm, const PAEBatch& b, const torch::Tensor& mean,
+                      const torch::Tensor& std, const PAEConfig& c, const motion::HmlLayout& layout) {
+    Losses l;
+    auto m       = b.mask.unsqueeze(-1);  // [B, T, 1]
+    auto n       = m.sum() + 1e-8;
+    l.feature    = ((pred_norm - b.features).pow(2) * m).sum() / (n * pred_norm.size(-1));
+    l.total      = l.feature;
+    auto pred    = pred_norm * std + mean;
+    auto mj      = m.unsqueeze(-1);  // [B, T, 1, 1]
+    auto n_joint = n * layout.n_joints * 3;
+    if (c.lambda_local > 0) {
+        auto d  = root_relative_joints(pred, layout) - root_relative_joints(b.raw_features, layout);
+        l.local = (d.pow(2) * mj).sum() / n_joint;
+        l.total = l.total + c.lambda_local * l.local;
+    }
+    if (c.lambda_global > 0) {
+        auto d   = recover_from_ric_torch(pred, layout) - recover_from_ric_torch(b.raw_features, layout);
+        l.global = (d.pow(2) * mj).sum() / n_joint;
+        l.total  = l.total + c.lambda_global * l.global;
+    }
+    return l;
+}
+
+struct Stats {
+    std::vector<float> mean, std;
+};
+
+Stats read_stats(const data::DatasetDir& dir) {
+    PF_EXPECT_INPUT(dir.has_stats(), (Where{dir.root().string(), 0, "Mean.npy"}),
+                    "the dataset has no Mean.npy/Std.npy; re-run 'phasefusion import' or add them");
+    Stats s{dir.read_mean(), dir.read_std()};
+    for (size_t k = 0; k < s.std.size(); ++k)
+        PF_EXPECT_INPUT(s.std[k] > 0,
+                        (Where{(dir.root() / "Std.npy").string(), 0, "column " + std::to_string(k)}),
+                        "Std must be > 0");
+    return s;
+}
+
+void write_model(const fs::path& path, MotionAutoencoderImpl& model, const PAEConfig& c, const Stats& s,
+                 const json& extra,
+                 const std::vector<std::pair<std::string, torch::Tensor>>& optimizer_state) {
+    io::BundleWriter w;
+    json j = {{"kind", "pae"}, {"config", json::parse(c.to_json())}, {"training", extra}};
+    w.set_json(j.dump());
+    w.add_f32("stats.motion_mean", {static_cast<int64_t>(s.mean.size())}, s.mean);
+    w.add_f32("stats.motion_std", {static_cast<int64_t>(s.std.size())}, s.std);
+    for (const auto& p : model.named_parameters()) add_tensor(w, "pae." + p.key(), p.value());
+    for (const auto& p : model.named_buffers()) add_tensor(w, "pae." + p.key(), p.value());
+    for (const auto& [name, t] : optimizer_state) add_tensor(w, name, t);
+    w.write(path);
+}
+
+struct LoadedModel {
+    PAEConfig config;
+    Stats stats;
+    std::shared_ptr<MotionAutoencoderImpl> model;
+    json training;
+};
+
+LoadedModel load_model(const fs::path& path) {
+    io::BundleReader r = io::BundleReader::open(path);
+    json j             = json::parse(r.json());
+    PF_EXPECT_INPUT(j.value("kind", "") == "pae", (Where{path.string(), 0, "kind"}), "not a PAE model file");
+    LoadedModel m;
+    m.config     = PAEConfig::from_json(j["config"].dump(), path.string());
+    m.training   = j.value("training", json::object());
+    m.stats.mean = r.f32("stats.motion_mean", {-1});
+    m.stats.std  = r.f32("stats.motion_std", {static_cast<int64_t>(m.stats.mean.size())});
+    m.model      = make_autoencoder(m.config, static_cast<int>(m.stats.mean.size()));
+    for (auto& p : m.model->named_parameters()) load_tensor(r, "pae." + p.key(), p.value());
+    for (auto& p : m.model->named_buffers()) load_tensor(r, "pae." + p.key(), p.value());
+    return m;
+}
+
+// libtorch keys optimiser state by the parameter's TensorImpl address, printed.
+std::string adam_key(const torch::Tensor& p) {
+    return c10::guts::to_string(p.unsafeGetTensorImpl());
+}
+
+// Fields that change how long or on how many threads a run goes, not what it computes; a resumed
+// run may change them (for example to extend the time budget).
+bool same_training(json a, json b) {
+    for (const char* key : {"time_budget_s", "threads", "validate_every", "checkpoint_every"}) {
+        a.erase(key);
+        b.erase(key);
+    }
+    return a == b;
+}
+
+double cosine_lr(const PAEConfig& c, int step) {
+    double u = std::min(1.0, static_cast<double>(step) / c.steps);
+    return c.lr_min + 0.5 * (c.lr_max - c.lr_min) * (1 + std::cos(M_PI * u));
+}
+
+double validate(MotionAutoencoderImpl& model, const PAEData& val, const torch::Tensor& mean,
+                const torch::Tensor& std, const PAEConfig& c, const motion::HmlLayout& layout) {
+    torch::NoGradGuard no_grad;
+    model.eval();
+    double total = 0;
+    int n        = 0;
+    for (size_t i = 0; i < val.windows().size(); i += c.batch_size) {
+        std::vector<std::pair<int, int>> items;
+        for (size_t k = i; k < std::min(val.windows().size(), i + c.batch_size); ++k)
+            items.emplace_back(static_cast<int>(k), 0);
+        auto b = val.make_batch(items);
+        auto l = compute_losses(model.reconstruct(b), b, mean, std, c, layout);
+        total += l.total.item<double>() * static_cast<double>(items.size());
+        n += static_cast<int>(items.size());
+    }
+    model.train();
+    return total / n;
+}
+
+}  // namespace
+
+PAETrainSummary train_pae(const PAETrainOptions& o) {
+    const PAEConfig& c = o.config;
+    c.validate();
+    torch::set_num_threads(c.threads > 0 ? c.threads : runtime_threads());
+    data::DatasetDir dir(o.data_dir);
+    Stats stats = read_stats(dir);
+    fs::create_directories(o.model_dir);
+    const int D = static_cast<int>(stats.mean.size());
+    motion::HmlLayout layout((D - 8) / 12 + 1);
+    PF_EXPECT_INPUT(layout.dim == D, (Where{o.data_dir.string(), 0, "Mean.npy"}),
+                    "{} columns is not a HumanML3D layout", D);
+
+    log::info("train-pae", "loading {} and {} splits of {}", o.train_split, o.val_split, o.data_dir.string());
+    PAEData train(dir, o.train_split, c, stats.mean, stats.std);
+    PAEData val(dir, o.val_split, c, stats.mean, stats.std);
+    log::info("train-pae", "{} train windows ({} clips, {} frames), {} val windows; {} short clips left out",
+              train.windows().size(), train.ids().size(), train.n_frames(), val.windows().size(),
+              train.n_skipped_short() + val.n_skipped_short());
+
+    torch::manual_seed(c.seed);
+    auto model = make_autoencoder(c, D);
+    torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(c.lr_max));
+    auto mean = torch::tensor(stats.mean), std = torch::tensor(stats.std);
+
+    PAETrainSummary summary;
+    summary.n_train_windows = static_cast<int>(train.windows().size());
+    summary.n_val_windows   = static_cast<int>(val.windows().size());
+    int step                = 0;
+    double elapsed_before   = 0;
+    json log_lines          = json::array();
+    fs::path checkpoint     = o.model_dir / kCheckpointFile;
+    if (fs::exists(checkpoint) && !o.restart) {
+        io::BundleReader r = io::BundleReader::open(checkpoint);
+        json j             = json::parse(r.json());
+        PF_EXPECT_INPUT(
+            same_training(json::parse(c.to_json()), j["config"]), (Where{checkpoint.string(), 0, "config"}),
+            "the checkpoint was trained with another configuration; pass --restart to start over or "
+            "use the same --config");
+        for (auto& p : model->named_parameters()) load_tensor(r, "pae." + p.key(), p.value());
+        auto params = model->parameters();
+        for (size_t i = 0; i < params.size(); ++i) {
+            std::string base = "optimizer." + std::to_string(i);
+            if (!r.has(base + ".exp_avg")) continue;
+            auto st = std::make_unique<torch::optim::AdamParamState>();
+            st->exp_avg(torch::zeros_like(params[i]));
+            st->exp_avg_sq(torch::zeros_like(params[i]));
+            load_tensor(r, base + ".exp_avg", st->exp_avg());
+            load_tensor(r, base + ".exp_avg_sq", st->exp_avg_sq());
+            st->step(j["training"]["step"].get<int64_t>());
+            optimizer.state()[adam_key(params[i])] = std::move(st);
+        }
+        step                 = j["training"]["step"].get<int>();
+        elapsed_before       = j["training"]["seconds"].get<double>();
+        log_lines            = j["training"].value("log", json::array());
+        summary.resumed_from = step;
+        log::info("train-pae", "resuming from step {} ({:.0f} s trained)", step, elapsed_before);
+    }
+
+    auto save_checkpoint = [&](double seconds) {
+        std::vector<std::pair<std::string, torch::Tensor>> opt;
+        auto params = model->parameters();
+        for (size_t i = 0; i < params.size(); ++i) {
+            auto it = optimizer.state().find(adam_key(params[i]));
+            if (it == optimizer.state().end()) continue;
+            auto& st = static_cast<torch::optim::AdamParamState&>(*it->second);
+            opt.emplace_back("optimizer." + std::to_string(i) + ".exp_avg", st.exp_avg());
+            opt.emplace_back("optimizer." + std::to_string(i) + ".exp_avg_sq", st.exp_avg_sq());
+        }
+        write_model(checkpoint, *model, c, stats, {{"step", step}, {"seconds", seconds}, {"log", log_lines}},
+                    opt);
+    };
+
+    const auto start = std::chrono::steady_clock::now();
+    auto now_s       = [&] {
+        return elapsed_before +
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    ProgressBar bar("train-pae", c.steps, "it", o.quiet);
+    bar.advance(step);
+    double ema = 0;
+    model->train();
+    while (step < c.steps) {
+        if (c.time_budget_s > 0 && now_s() >= c.time_budget_s) break;
+        throw_if_cancelled();
+        std::mt19937_64 rng(static_cast<uint64_t>(c.seed) * 1000003ull + static_cast<uint64_t>(step));
+        PAEBatch batch = train.sample_batch(c.batch_size, rng);
+        for (auto& g : optimizer.param_groups())
+            static_cast<torch::optim::AdamOptions&>(g.options()).lr(cosine_lr(c, step));
+        optimizer.zero_grad();
+        Losses l = compute_losses(model->reconstruct(batch), batch, mean, std, c, layout);
+        l.total.backward();
+        optimizer.step();
+        ++step;
+        double loss = l.total.item<double>();
+        PF_CHECK(std::isfinite(loss), "training diverged at step {} (loss {})", step, loss);
+        ema = step == summary.resumed_from + 1 ? loss : 0.98 * ema + 0.02 * loss;
+        bar.advance(1, fmt::format("loss {:.4f}", ema));
+        if (step % c.validate_every == 0 || step == c.steps) {
+            double v = validate(*model, val, mean, std, c, layout);
+            log_lines.push_back({{"step", step},
+                                 {"seconds", now_s()},
+                                 {"train_loss", ema},
+                                 {"val_loss", v},
+                                 {"lr", cosine_lr(c, step)}});
+            summary.val_loss = v;
+            write_file_atomic(o.model_dir / kLogFile, [&] {
+                std::string s;
+                for (const auto& line : log_lines) s += line.dump() + "\n";
+                return s;
+            }());
+        }
+        if (step % c.checkpoint_every == 0) save_checkpoint(now_s());
+    }
+    bar.finish();
+    summary.val_loss   = validate(*model, val, mean, std, c, layout);
+    summary.steps      = step;
+    summary.seconds    = now_s();
+    summary.train_loss = ema;
+    save_checkpoint(summary.seconds);
+    write_model(o.model_dir / kModelFile, *model, c, stats,
+                {{"step", step},
+                 {"seconds", summary.seconds},
+                 {"data", fs::absolute(o.data_dir).string()},
+                 {"train_split", o.train_split},
+                 {"val_loss", summary.val_loss},
+                 {"log", log_lines}},
+                {});
+    return summary;
+}
+
+ReconReport evaluate_pae(const fs::path& model_dir, const fs::path& data_dir, const std::string& split,
+                         int n_worst) {
+    fs::path path = fs::is_directory(model_dir) ? model_dir / kModelFile : model_dir;
+    PF_EXPECT_INPUT(fs::exists(path), (Where{path.string(), 0, ""}),
+                    "no trained model; run 'phasefusion train-pae'");
+    LoadedModel lm = load_model(path);
+    torch::set_num_threads(runtime_threads());
+    data::DatasetDir dir(data_dir);
+    const int D = static_cast<int>(lm.stats.mean.size());
+    motion::HmlLayout layout((D - 8) / 12 + 1);
+    // The model's own statistics normalise, whatever the dataset folder holds.
+    PAEData data(dir, split, lm.config, lm.stats.mean, lm.stats.std);
+    auto mean = torch::tensor(lm.stats.mean), std = torch::tensor(lm.stats.std);
+    torch::NoGradGuard no_grad;
+    lm.model->eval();
+    ReconReport report;
+    std::map<int, std::pair<double, long long>> per_clip;  // clip -> (sum of frame errors, frames)
+    double sum_local = 0, sum_global = 0, sum_mse = 0;
+    long long n_frames  = 0;
+    const auto& windows = data.windows();
+    for (size_t i = 0; i < windows.size(); i += 32) {
+        std::vector<std::pair<int, int>> items;
+        for (size_t k = i; k < std::min(windows.size(), i + 32); ++k)
+            items.emplace_back(static_cast<int>(k), 0);
+        auto b       = data.make_batch(items);
+        auto pn      = lm.model->reconstruct(b);
+        auto pred    = pn * std + mean;
+        auto e_local = (root_relative_joints(pred, layout) - root_relative_joints(b.raw_features, layout))
+                           .norm(2, -1)
+                           .mean(-1);  // [B, T]
+        auto e_global =
+            (recover_from_ric_torch(pred, layout) - recover_from_ric_torch(b.raw_features, layout))
+                .norm(2, -1)
+                .mean(-1);
+        auto mse = (pn - b.features).pow(2).mean(-1);
+        for (size_t k = 0; k < items.size(); ++k) {
+            int len  = b.lengths[k];
+            double l = e_local[k].slice(0, 0, len).sum().item<double>();
+            sum_local += l;
+            sum_global += e_global[k].slice(0, 0, len).sum().item<double>();
+            sum_mse += mse[k].slice(0, 0, len).sum().item<double>();
+            n_frames += len;
+            auto& pc = per_clip[windows[items[k].first].clip];
+            pc.first += l;
+            pc.second += len;
+        }
+    }
+    report.clips           = static_cast<int>(data.ids().size());
+    report.frames          = n_frames;
+    const double frames    = static_cast<double>(n_frames);
+    report.mpjpe_mm        = 1000.0 * sum_local / frames;
+    report.global_mpjpe_mm = 1000.0 * sum_global / frames;
+    report.feature_mse     = sum_mse / frames;
+    for (const auto& [clip, e] : per_clip)
+        report.worst.emplace_back(data.ids()[clip], 1000.0 * e.first / static_cast<double>(e.second));
+    std::sort(report.worst.begin(), report.worst.end(), [](auto& a, auto& b) { return a.second > b.second; });
+    if (static_cast<int>(report.worst.size()) > n_worst) report.worst.resize(n_worst);
+    return report;
+}
+
+}  // namespace phasefusion::phase

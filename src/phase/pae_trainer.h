@@ -1,0 +1,47 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "phase/pae_config.h"
+
+namespace phasefusion::phase {
+
+// MODEL_DIR holds pae.pfb (the trained autoencoder: config, Mean/Std, weights, in one bundle),
+// checkpoint.pfb (the same plus optimiser state and the step, written atomically every
+// checkpoint_every steps) and train_log.jsonl (one line per validation: step, seconds, losses).
+struct PAETrainOptions {
+    std::filesystem::path data_dir, model_dir;
+    PAEConfig config;
+    std::string train_split = "train", val_split = "val";
+    bool restart = false;  // ignore an existing checkpoint
+    bool quiet   = false;
+};
+
+struct PAETrainSummary {
+    int steps = 0, resumed_from = 0;
+    double seconds = 0, train_loss = 0, val_loss = 0;
+    int n_train_windows = 0, n_val_windows = 0;
+};
+
+// Trains (or resumes) and writes pae.pfb. Deterministic: batches come from an RNG seeded by
+// (seed, step), so a resumed run continues exactly where the killed one stood.
+PAETrainSummary train_pae(const PAETrainOptions& options);
+
+struct ReconReport {
+    int clips              = 0;
+    long long frames       = 0;
+    double mpjpe_mm        = 0;                         // root-relative, heading frame
+    double global_mpjpe_mm = 0;                         // recovered trajectories, per window
+    double feature_mse     = 0;                         // normalised features
+    std::vector<std::pair<std::string, double>> worst;  // clip, root-relative mm
+};
+
+// Reconstruction error of a trained model on a split (windows as in training, each with the best
+// primary segment of its pool).
+ReconReport evaluate_pae(const std::filesystem::path& model_dir, const std::filesystem::path& data_dir,
+                         const std::string& split, int n_worst = 5);
+
+}  // namespace phasefusion::phase

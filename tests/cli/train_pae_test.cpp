@@ -1,0 +1,124 @@
+// train-pae end to end on a tiny configuration: a run killed with SIGKILL after a checkpoint and
+// resumed ends with exactly the weights of an uninterrupted run; recon writes the contract JSON.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli_run.h"
+#include "core/atomic_file.h"
+#include "io/bundle_file.h"
+#include "support/shared_data.h"
+#include "support/temp_dir.h"
+
+namespace phasefusion::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A dataset of 7 walks and 2 runs (enough for every split), imported once per test binary.
+const fs::path& tiny_dataset() {
+    static TempDir dir;
+    static fs::path ds = [] {
+        std::string tsv = "path\tcontent\tstyle\ttake\n";
+        for (const char* f :
+             {"walk_normal_002", "walk_normal_006", "walk_normal_009", "walk_normal_013", "walk_normal_016",
+              "walk_normal_019", "walk_normal_023", "run_normal_004", "run_normal_012"})
+            tsv += std::string("data/dataset-2_") + f + ".bvh\tx\ty\t" + f + "\n";
+        write_file_atomic(dir / "labels.tsv", tsv);
+        auto r = run({"import", "--bvh", shared_path("data/bandai/dataset-2").string(), "--labels",
+                      (dir / "labels.tsv").string(), "--out", (dir / "ds").string(), "--no-progress"});
+        EXPECT_EQ(r.exit_code, 0) << r.describe();
+        return dir / "ds";
+    }();
+    return ds;
+}
+
+fs::path tiny_config(const TempDir& dir, int steps) {
+    nlohmann::json c = {{"n_phases", 8},          {"encoder_hidden", 32},   {"encoder_channels", 4},
+                        {"encoder_frames", 16},   {"decoder_channels", 16}, {"window_frames", 32},
+                        {"window_stride", 16},    {"batch_size", 4},        {"steps", steps},
+                        {"checkpoint_every", 25}, {"validate_every", 50},   {"threads", 1},
+                        {"lambda_local", 10.0}};
+    write_file_atomic(dir / "tiny.json", c.dump());
+    return dir / "tiny.json";
+}
+
+std::vector<std::string> train_args(const fs::path& out, const fs::path& config) {
+    return {"train-pae",  "--data",   tiny_dataset().string(), "--out",
+            out.string(), "--config", config.string(),         "--no-progress"};
+}
+
+// Every "pae.*" tensor of a model file, bytes.
+std::map<std::string, std::string> weights(const fs::path& file) {
+    auto r = io::BundleReader::open(file);
+    std::map<std::string, std::string> out;
+    for (const auto& n : r.names()) {
+        if (n.rfind("pae.", 0) != 0) continue;
+        auto v = r.tensor(n);
+        out[n] = std::string(reinterpret_cast<const char*>(v.data.data()), v.data.size());
+    }
+    return out;
+}
+
+TEST(TrainPae, KilledRunResumesToTheSameWeights) {
+    TempDir dir;
+    auto config = tiny_config(dir, 300);
+    auto full   = run(train_args(dir / "full", config), 300);
+    ASSERT_EQ(full.exit_code, 0) << full.describe();
+
+    Child child = start(train_args(dir / "killed", config));
+    // Kill as soon as the first checkpoint is in place (written atomically: it is whole or absent).
+    auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (!fs::exists(dir / "killed" / "checkpoint.pfb") && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    ::kill(child.pid, SIGKILL);
+    auto killed = finish(child, 60);
+    ASSERT_EQ(killed.signal, SIGKILL) << "the run finished before it could be killed; " << killed.describe();
+    ASSERT_FALSE(fs::exists(dir / "killed" / "pae.pfb"));
+    // What the kill left is a loadable checkpoint.
+    auto ck = io::BundleReader::open(dir / "killed" / "checkpoint.pfb");
+    int at  = nlohmann::json::parse(ck.json())["training"]["step"].get<int>();
+    EXPECT_GT(at, 0);
+    EXPECT_LT(at, 300);
+
+    auto resumed = run(train_args(dir / "killed", config), 300);
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.describe();
+    EXPECT_NE(resumed.err.find("resumed from " + std::to_string(at)), std::string::npos) << resumed.err;
+    EXPECT_EQ(weights(dir / "full" / "pae.pfb"), weights(dir / "killed" / "pae.pfb"));
+}
+
+TEST(TrainPae, ChangedConfigRefusesToResume) {
+    TempDir dir;
+    auto first = run(train_args(dir / "m", tiny_config(dir, 30)), 300);
+    ASSERT_EQ(first.exit_code, 0) << first.describe();
+    nlohmann::json c = nlohmann::json::parse(read_file(dir / "tiny.json"));
+    c["n_phases"]    = 16;
+    write_file_atomic(dir / "other.json", c.dump());
+    auto again = run(train_args(dir / "m", dir / "other.json"), 300);
+    EXPECT_TRUE(is_input_error(again, {"checkpoint.pfb", "--restart"}));
+}
+
+TEST(Recon, WritesTheContractJson) {
+    TempDir dir;
+    auto t = run(train_args(dir / "m", tiny_config(dir, 20)), 300);
+    ASSERT_EQ(t.exit_code, 0) << t.describe();
+    auto r = run({"recon", "--data", tiny_dataset().string(), "--model", (dir / "m").string(), "--split",
+                  "all", "--json", (dir / "r.json").string()});
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    auto j          = nlohmann::json::parse(read_file(dir / "r.json"));
+    std::string all = read_file(tiny_dataset() / "all.txt");
+    EXPECT_EQ(j["clips"].get<long>(), std::count(all.begin(), all.end(), '\n'));
+    EXPECT_GT(j["mpjpe_mm"].get<double>(), 0.0);
+    EXPECT_LT(j["mpjpe_mm"].get<double>(), 1000.0);
+    EXPECT_GE(j["global_mpjpe_mm"].get<double>(), 0.0);
+    auto missing = run({"recon", "--data", tiny_dataset().string(), "--model", (dir / "none").string()});
+    EXPECT_TRUE(is_input_error(missing, {"none"}));
+}
+
+}  // namespace
+}  // namespace phasefusion::test
