@@ -21,10 +21,11 @@ add_executable(phasefusion
     cmd_info.cpp
     cmd_recon.cpp
     cmd_recover.cpp
+    cmd_segments.cpp
     cmd_train_pae.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(phasefusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(phasefusion PRIVATE pf_data pf_phase CLI11::CLI11)
+target_link_libraries(phasefusion PRIVATE pf_data pf_phase pf_plot CLI11::CLI11)
 pf_set_warnings(phasefusion)
 # README's commands run build/phasefusion: keep the binary at the top of the build folder.
 set_target_properties(phasefusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -10,6 +10,7 @@ RunFn setup_export(CLI::App& app);
 RunFn setup_train_pae(CLI::App& app);
 RunFn setup_recon(CLI::App& app);
 RunFn setup_ablate_pae(CLI::App& app);
+RunFn setup_segments(CLI::App& app);
 
 const std::vector<CommandSpec>& all_commands() {
     static const std::vector<CommandSpec> commands = {
@@ -19,6 +20,7 @@ const std::vector<CommandSpec>& all_commands() {
         {"export", "Features or joint positions npy -> BVH (for Blender, Unity, Unreal)", setup_export},
         {"train-pae", "Train the periodic phase autoencoder (paper 3.2) on a dataset folder",
          setup_train_pae},
+        {"segments", "Primary segments (eq. 1) of every clip, and frame-distance PNGs", setup_segments},
         {"recon", "Reconstruction error (MPJPE, feature MSE) of a trained PAE on a split", setup_recon},
         {"ablate-pae", "Train the table-2 PAE variants under one budget and print the table",
          setup_ablate_pae},

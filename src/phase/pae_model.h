@@ -43,6 +43,8 @@ class DeepPhaseAEImpl : public MotionAutoencoderImpl {
   public:
     DeepPhaseAEImpl(const PAEConfig& config, int feature_dim);
     torch::Tensor reconstruct(const PAEBatch& batch) override;
+    // The conv latent, one P-vector per frame: [B, D, T] -> [B, P, T] (the supplement's d_i).
+    torch::Tensor latent(const torch::Tensor& x) { return encoder_->forward(x); }
 
   private:
     PAEConfig config_;

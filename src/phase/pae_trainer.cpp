@@ -360,4 +360,44 @@ ReconReport evaluate_pae(const fs::path& model_dir, const fs::path& data_dir, co
     return report;
 }
 
+std::vector<double> model_frame_embedding(const fs::path& model, const std::vector<float>& features, int T,
+                                          int D, int& dim, int half_window) {
+    fs::path path  = fs::is_directory(model) ? model / kModelFile : model;
+    LoadedModel lm = load_model(path);
+    PF_EXPECT_INPUT(static_cast<int>(lm.stats.mean.size()) == D,
+                    (Where{path.string(), 0, "stats.motion_mean"}),
+                    "the model has {} feature columns, the data {}", lm.stats.mean.size(), D);
+    torch::NoGradGuard no_grad;
+    lm.model->eval();
+    std::vector<float> norm(features.size());
+    for (size_t i = 0; i < features.size(); ++i)
+        norm[i] = (features[i] - lm.stats.mean[i % D]) / lm.stats.std[i % D];
+    auto x =
+        torch::from_blob(norm.data(), {1, T, D}, torch::kFloat).transpose(1, 2).contiguous();  // [1, D, T]
+    torch::Tensor d;                                                                           // [T, dim]
+    if (lm.config.kind == PAEKind::DeepPhase) {
+        d = std::static_pointer_cast<DeepPhaseAEImpl>(lm.model)->latent(x)[0].transpose(0, 1);
+    } else {
+        auto& pae   = static_cast<PeriodicPAEImpl&>(*lm.model);
+        const int L = lm.config.encoder_frames;
+        std::vector<torch::Tensor> windows;
+        for (int t = 0; t < T; ++t) {
+            int a = std::max(0, t - half_window), b = std::min(T - 1, t + half_window);
+            auto w = x.index(
+                {torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(a, b + 1)});
+            windows.push_back(
+                torch::nn::functional::interpolate(w, torch::nn::functional::InterpolateFuncOptions()
+                                                          .size(std::vector<int64_t>{L})
+                                                          .mode(torch::kLinear)
+                                                          .align_corners(true))[0]);
+        }
+        auto p     = pae.encode(torch::stack(windows));  // [T, M] each
+        auto angle = 2 * M_PI * p.phase;
+        d = torch::cat({p.amplitude * torch::sin(angle), p.amplitude * torch::cos(angle), p.offset}, 1);
+    }
+    d   = d.to(torch::kDouble).contiguous();
+    dim = static_cast<int>(d.size(1));
+    return {d.data_ptr<double>(), d.data_ptr<double>() + d.numel()};
+}
+
 }  // namespace phasefusion::phase

@@ -44,4 +44,12 @@ struct ReconReport {
 ReconReport evaluate_pae(const std::filesystem::path& model_dir, const std::filesystem::path& data_dir,
                          const std::string& split, int n_worst = 5);
 
+// Per-frame embeddings d_i of a clip (supplement 1) from a trained autoencoder: the DeepPhase
+// model's conv latent at each frame, or, for our PAE, the phase parameters (a sin 2pi p,
+// a cos 2pi p, o) of a window of `half_window` frames either side of each frame (clamped at the
+// ends). `features` are not normalised; the model's own Mean/Std are used. Returns [T, dim].
+std::vector<double> model_frame_embedding(const std::filesystem::path& model,
+                                          const std::vector<float>& features, int n_frames, int feature_dim,
+                                          int& dim, int half_window = 15);
+
 }  // namespace phasefusion::phase

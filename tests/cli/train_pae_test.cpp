@@ -122,3 +122,49 @@ TEST(Recon, WritesTheContractJson) {
 
 }  // namespace
 }  // namespace phasefusion::test
+
+namespace phasefusion::test {
+namespace {
+
+TEST(Segments, PoolsRespectTheConfigAndPlotsArePng) {
+    TempDir dir;
+    auto r =
+        run({"segments", "--data", tiny_dataset().string(), "--out", (dir / "pool.json").string(),
+             "--min-length", "12", "--pool", "4", "--plot-dir", (dir / "png").string(), "--no-progress"});
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    auto pool       = nlohmann::json::parse(read_file(dir / "pool.json"));
+    std::string all = read_file(tiny_dataset() / "all.txt");
+    EXPECT_EQ(static_cast<long>(pool.size()), std::count(all.begin(), all.end(), '\n'));
+    for (const auto& [id, list] : pool.items()) {
+        ASSERT_GE(list.size(), 1u) << id;
+        EXPECT_LE(list.size(), 4u) << id;
+        for (size_t i = 0; i < list.size(); ++i) {
+            EXPECT_GE(list[i]["te"].get<int>() - list[i]["ts"].get<int>(), 12) << id;
+            if (i > 0) {
+                EXPECT_LE(list[i - 1]["cost"].get<double>(), list[i]["cost"].get<double>()) << id;
+            }
+        }
+    }
+    size_t n_png = 0;
+    for (const auto& e : fs::directory_iterator(dir / "png")) {
+        EXPECT_EQ(read_file(e.path()).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+        ++n_png;
+    }
+    EXPECT_EQ(n_png, 2u);
+}
+
+TEST(Segments, ModelEmbeddingUsesATrainedPae) {
+    TempDir dir;
+    auto t = run(train_args(dir / "m", tiny_config(dir, 10)), 300);
+    ASSERT_EQ(t.exit_code, 0) << t.describe();
+    auto r = run({"segments", "--data", tiny_dataset().string(), "--out", (dir / "pool.json").string(),
+                  "--embedding", "model", "--model", (dir / "m").string(), "--no-progress"});
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    EXPECT_FALSE(nlohmann::json::parse(read_file(dir / "pool.json")).empty());
+    auto bad = run({"segments", "--data", tiny_dataset().string(), "--out", (dir / "p2.json").string(),
+                    "--embedding", "model"});
+    EXPECT_TRUE(is_input_error(bad, {"--model"}));
+}
+
+}  // namespace
+}  // namespace phasefusion::test
