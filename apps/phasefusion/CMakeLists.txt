@@ -14,18 +14,20 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 add_executable(phasefusion
     main.cpp
     commands.cpp
-    cmd_ablate_pae.cpp
     cmd_export.cpp
     cmd_features.cpp
     cmd_import.cpp
     cmd_info.cpp
-    cmd_recon.cpp
     cmd_recover.cpp
-    cmd_segments.cpp
-    cmd_train_pae.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(phasefusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(phasefusion PRIVATE pf_data pf_phase pf_plot CLI11::CLI11)
+target_link_libraries(phasefusion PRIVATE pf_data pf_plot CLI11::CLI11)
+# The PAE commands need libtorch; a torch-free build (sanitizers, fuzzing) has the rest.
+if(PF_WITH_TORCH)
+    target_sources(phasefusion PRIVATE cmd_ablate_pae.cpp cmd_recon.cpp cmd_segments.cpp cmd_train_pae.cpp)
+    target_link_libraries(phasefusion PRIVATE pf_phase)
+    target_compile_definitions(phasefusion PRIVATE PF_HAVE_TORCH=1)
+endif()
 pf_set_warnings(phasefusion)
 # README's commands run build/phasefusion: keep the binary at the top of the build folder.
 set_target_properties(phasefusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

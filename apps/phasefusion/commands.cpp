@@ -7,10 +7,12 @@ RunFn setup_recover(CLI::App& app);
 RunFn setup_import(CLI::App& app);
 RunFn setup_info(CLI::App& app);
 RunFn setup_export(CLI::App& app);
+#ifdef PF_HAVE_TORCH
 RunFn setup_train_pae(CLI::App& app);
 RunFn setup_recon(CLI::App& app);
 RunFn setup_ablate_pae(CLI::App& app);
 RunFn setup_segments(CLI::App& app);
+#endif
 
 const std::vector<CommandSpec>& all_commands() {
     static const std::vector<CommandSpec> commands = {
@@ -18,12 +20,14 @@ const std::vector<CommandSpec>& all_commands() {
          setup_import},
         {"info", "Describe a dataset folder, a motion npy or a BVH file", setup_info},
         {"export", "Features or joint positions npy -> BVH (for Blender, Unity, Unreal)", setup_export},
+#ifdef PF_HAVE_TORCH
         {"train-pae", "Train the periodic phase autoencoder (paper 3.2) on a dataset folder",
          setup_train_pae},
         {"segments", "Primary segments (eq. 1) of every clip, and frame-distance PNGs", setup_segments},
         {"recon", "Reconstruction error (MPJPE, feature MSE) of a trained PAE on a split", setup_recon},
         {"ablate-pae", "Train the table-2 PAE variants under one budget and print the table",
          setup_ablate_pae},
+#endif
         {"features", "Joint positions npy [T, J, 3] -> HumanML3D features npy [T-1, 263|251]",
          setup_features},
         {"recover", "HumanML3D features npy [T, 263|251] -> joint positions npy [T, J, 3]", setup_recover},
