@@ -6,6 +6,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/text_lines.h"
 #include "io/npy.h"
 
 namespace phasefusion::data {
@@ -15,22 +16,14 @@ namespace {
 
 std::vector<std::string> read_id_list(const fs::path& path) {
     std::vector<std::string> ids;
-    std::string text = read_file(path);
-    size_t pos       = 0;
-    long line        = 0;
-    while (pos < text.size()) {
-        size_t end = text.find('\n', pos);
-        if (end == std::string::npos) end = text.size();
-        std::string id = text.substr(pos, end - pos);
-        pos            = end + 1;
-        ++line;
-        while (!id.empty() && (id.back() == '\r' || id.back() == ' ' || id.back() == '\t')) id.pop_back();
-        while (!id.empty() && (id.front() == ' ' || id.front() == '\t')) id.erase(id.begin());
-        if (id.empty()) continue;
+    for_each_line(read_file(path), [&](long line, std::string_view text) {
+        size_t first = text.find_first_not_of(" \t"), last = text.find_last_not_of(" \t");
+        if (first == std::string_view::npos) return;
+        std::string id(text.substr(first, last - first + 1));
         PF_EXPECT_INPUT(id.find('/') == std::string::npos && id != "." && id != "..",
                         (Where{path.string(), line, ""}), "'{}' is not a clip ID (IDs are file stems)", id);
         ids.push_back(std::move(id));
-    }
+    });
     return ids;
 }
 

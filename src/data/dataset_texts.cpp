@@ -4,21 +4,14 @@
 
 #include "core/error.h"
 #include "core/parse.h"
+#include "core/text_lines.h"
 
 namespace phasefusion::data {
 
 std::vector<Caption> parse_texts(std::string_view content, const std::string& source) {
     std::vector<Caption> out;
-    long line_no = 0;
-    size_t pos   = 0;
-    while (pos < content.size()) {
-        size_t end = content.find('\n', pos);
-        if (end == std::string_view::npos) end = content.size();
-        std::string_view line = content.substr(pos, end - pos);
-        pos                   = end + 1;
-        ++line_no;
-        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-        if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
+    for_each_line(content, [&](long line_no, std::string_view line) {
+        if (line.find_first_not_of(" \t") == std::string_view::npos) return;
         Where where{source, line_no, ""};
         std::vector<std::string_view> fields;
         size_t start = 0;
@@ -60,7 +53,7 @@ std::vector<Caption> parse_texts(std::string_view content, const std::string& so
         PF_EXPECT_INPUT(c.whole_clip() || c.end_seconds > c.start_seconds, where,
                         "end {} s is not after start {} s", c.end_seconds, c.start_seconds);
         out.push_back(std::move(c));
-    }
+    });
     return out;
 }
 

@@ -5,6 +5,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/text_lines.h"
 
 namespace phasefusion::io {
 namespace {
@@ -44,19 +45,13 @@ int LabelTable::value_index(std::string_view name) const {
 
 LabelTable parse_label_tsv(std::string_view text, const std::string& source) {
     LabelTable table;
-    table.source = source;
-    long line_no = 0;
-    size_t pos   = 0;
-    if (text.substr(0, 3) == "\xEF\xBB\xBF") pos = 3;  // UTF-8 BOM from spreadsheet exports
-    while (pos < text.size()) {
-        size_t end = text.find('\n', pos);
-        if (end == std::string_view::npos) end = text.size();
-        std::string_view line = text.substr(pos, end - pos);
-        pos                   = end + 1;
-        ++line_no;
-        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-        if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
-        if (line.front() == '#') continue;
+    table.source   = source;
+    long last_line = 0;
+    if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 BOM from spreadsheet exports
+    for_each_line(text, [&](long line_no, std::string_view line) {
+        last_line = line_no;
+        if (line.find_first_not_of(" \t") == std::string_view::npos) return;
+        if (line.front() == '#') return;
         std::vector<std::string> cells = split_tabs(line);
         for (auto& c : cells) c = trim(c);
         Where where{source, line_no, ""};
@@ -67,7 +62,7 @@ LabelTable parse_label_tsv(std::string_view text, const std::string& source) {
                             cells.size(), cells.size() == 1 ? "" : "s");
             for (const auto& c : cells) PF_EXPECT_INPUT(!c.empty(), where, "empty column name in the header");
             table.columns = std::move(cells);
-            continue;
+            return;
         }
         PF_EXPECT_INPUT(cells.size() == table.columns.size(), where,
                         "expected {} tab-separated columns as in the header, found {}", table.columns.size(),
@@ -75,10 +70,10 @@ LabelTable parse_label_tsv(std::string_view text, const std::string& source) {
         PF_EXPECT_INPUT(!cells[0].empty(), where, "empty path in the first column");
         LabelTable::Row row{line_no, cells[0], std::vector<std::string>(cells.begin() + 1, cells.end())};
         table.rows.push_back(std::move(row));
-    }
+    });
     PF_EXPECT_INPUT(!table.columns.empty(), (Where{source, 0, ""}),
                     "empty labels file: expected a header line");
-    PF_EXPECT_INPUT(!table.rows.empty(), (Where{source, line_no, ""}),
+    PF_EXPECT_INPUT(!table.rows.empty(), (Where{source, last_line, ""}),
                     "the labels file has a header but no rows");
     return table;
 }
