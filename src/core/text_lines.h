@@ -9,8 +9,8 @@ namespace phasefusion {
 // text parsers, so every one of them numbers lines the same way in its error messages.
 template <typename Fn>
 void for_each_line(std::string_view text, Fn&& fn) {
-    long   line_no = 0;
-    size_t pos     = 0;
+    long line_no = 0;
+    size_t pos   = 0;
     while (pos < text.size()) {
         size_t end = text.find('\n', pos);
         if (end == std::string_view::npos) end = text.size();

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <deque>
 #include <system_error>
 
 #include "core/atomic_file.h"
@@ -90,7 +91,7 @@ class TokenStream {
     }
     std::optional<Token> next() {
         auto t = peek();
-        if (t) pending_.erase(pending_.begin());
+        if (t) pending_.pop_front();
         return t;
     }
     // The rest of the current token's line, consumed (for names and channel lists).
@@ -99,7 +100,7 @@ class TokenStream {
         std::vector<Token> out;
         while (!pending_.empty() && pending_.front().line == line) {
             out.push_back(pending_.front());
-            pending_.erase(pending_.begin());
+            pending_.pop_front();
         }
         return out;
     }
@@ -123,7 +124,7 @@ class TokenStream {
     }
 
     const Lines& lines_;
-    std::vector<Token> pending_;  // tokens of the current line not yet consumed
+    std::deque<Token> pending_;  // tokens of the current line not yet consumed (deque: O(1) pop_front)
     long line_ = 0;
 };
 

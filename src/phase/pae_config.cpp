@@ -1,6 +1,9 @@
 #include "phase/pae_config.h"
 
+#include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <type_traits>
 
 #include "core/error.h"
 
@@ -85,7 +88,7 @@ PAEConfig PAEConfig::from_json(const std::string& text, const std::string& sourc
     json j;
     try {
         j = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
         throw Error(ErrorKind::BadInput, Where{source, 0, ""}, std::string("not valid JSON: ") + e.what());
     }
     PF_EXPECT_INPUT(j.is_object(), (Where{source, 0, ""}), "expected a JSON object");
@@ -94,11 +97,24 @@ PAEConfig PAEConfig::from_json(const std::string& text, const std::string& sourc
     visit_fields(c, [&](const char* key, auto& value) {
         known.emplace_back(key);
         if (!j.contains(key)) return;
-        try {
-            value = j[key].get<std::decay_t<decltype(value)>>();
-        } catch (const json::exception&) {
-            throw Error(ErrorKind::BadInput, Where{source, 0, key}, "wrong type: " + j[key].dump());
+        using T       = std::decay_t<decltype(value)>;
+        const json& v = j[key];
+        bool ok       = false;
+        if constexpr (std::is_same_v<T, bool>) {
+            ok = v.is_boolean();
+        } else if constexpr (std::is_integral_v<T>) {
+            // Only integer literals in range: nlohmann stores 1e10 or a 40-digit literal as a float,
+            // and converting that to int is undefined behaviour (found by fuzz_config).
+            ok = v.is_number_integer() && v.get<long long>() >= std::numeric_limits<T>::min() &&
+                 v.get<long long>() <= std::numeric_limits<T>::max() &&
+                 !(v.is_number_unsigned() &&
+                   v.get<unsigned long long>() >
+                       static_cast<unsigned long long>(std::numeric_limits<T>::max()));
+        } else {
+            ok = v.is_number() && std::isfinite(v.get<double>());
         }
+        PF_EXPECT_INPUT(ok, (Where{source, 0, key}), "wrong type or out of range: {}", v.dump());
+        value = v.get<T>();
     });
     for (const auto& [key, _] : j.items())
         PF_EXPECT_INPUT(std::find(known.begin(), known.end(), key) != known.end(), (Where{source, 0, key}),

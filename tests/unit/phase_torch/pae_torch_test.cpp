@@ -133,6 +133,17 @@ TEST(PAEConfig, JsonRoundTripAndStrictKeys) {
     EXPECT_THROW(PAEConfig::from_json(R"({"n_phases": "many"})", "c.json"), Error);
     EXPECT_THROW(PAEConfig::from_json(R"({"decoder_kernel": 4})", "c.json"), Error);
     EXPECT_THROW(PAEConfig::from_json("[1]", "c.json"), Error);
+    // Found by fuzz_config: each of these must be a clean BadInput, not an escape or UB.
+    for (const char* bad : {R"({"fps": 1e999})", R"({"n_phases": 1e10})", R"({"n_phases": 4294967297})",
+                            R"({"n_phases": 666666666666666666666666666666666666})", R"({"n_phases": true})",
+                            R"({"n_phases": 7.9})", R"({"sin_only": 1})"}) {
+        try {
+            PAEConfig::from_json(bad, "c.json");
+            ADD_FAILURE() << "accepted " << bad;
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::BadInput) << bad;
+        }
+    }
 }
 
 }  // namespace
