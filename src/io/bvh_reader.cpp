@@ -262,7 +262,7 @@ class Parser {
         fail(
             std::max(1L, tokens_.last_line()),
             fmt::format("the file ends inside '{}' (opened at line {}): it is truncated or a '}}' is missing",
-                        name, line));
+                        name.size() > 60 ? name.substr(0, 60) + "..." : name, line));
     }
 
     motion::Vec3 parse_offset(const Token& keyword, const std::string& joint) {
