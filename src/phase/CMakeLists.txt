@@ -21,7 +21,9 @@ if(PF_WITH_TORCH)
         pae_config.cpp
         pae_data.cpp
         pae_model.cpp
+        pae_model_file.cpp
         pae_trainer.cpp
+        phase_codec.cpp
         torch_hml.cpp)
     target_link_libraries(pf_phase PUBLIC pf_phase_signal pf_data)
     pf_use_torch(pf_phase)

@@ -18,6 +18,7 @@
 #include "motion/hml_layout.h"
 #include "phase/pae_data.h"
 #include "phase/pae_model.h"
+#include "phase/pae_model_file.h"
 #include "phase/torch_hml.h"
 
 namespace phasefusion::phase {
@@ -26,29 +27,9 @@ using nlohmann::json;
 
 namespace {
 
-constexpr const char* kModelFile      = "pae.pfb";
+constexpr const char* kModelFile      = kPAEModelFile;
 constexpr const char* kCheckpointFile = "checkpoint.pfb";
 constexpr const char* kLogFile        = "train_log.jsonl";
-
-std::vector<float> to_vector(const torch::Tensor& t) {
-    auto c = t.detach().contiguous().to(torch::kFloat);
-    return {c.data_ptr<float>(), c.data_ptr<float>() + c.numel()};
-}
-
-std::vector<int64_t> shape_of(const torch::Tensor& t) {
-    return t.sizes().vec();
-}
-
-void add_tensor(io::BundleWriter& w, const std::string& name, const torch::Tensor& t) {
-    auto v = to_vector(t);
-    w.add_f32(name, shape_of(t), v);
-}
-
-void load_tensor(const io::BundleReader& r, const std::string& name, torch::Tensor& dst) {
-    auto v = r.f32(name, shape_of(dst));
-    torch::NoGradGuard no_grad;
-    dst.copy_(torch::from_blob(v.data(), dst.sizes(), torch::kFloat));
-}
 
 struct Losses {
     torch::Tensor total, feature, local, global;
@@ -91,42 +72,6 @@ Stats read_stats(const data::DatasetDir& dir) {
                         (Where{(dir.root() / "Std.npy").string(), 0, "column " + std::to_string(k)}),
                         "Std must be > 0");
     return s;
-}
-
-void write_model(const fs::path& path, MotionAutoencoderImpl& model, const PAEConfig& c, const Stats& s,
-                 const json& extra,
-                 const std::vector<std::pair<std::string, torch::Tensor>>& optimizer_state) {
-    io::BundleWriter w;
-    json j = {{"kind", "pae"}, {"config", json::parse(c.to_json())}, {"training", extra}};
-    w.set_json(j.dump());
-    w.add_f32("stats.motion_mean", {static_cast<int64_t>(s.mean.size())}, s.mean);
-    w.add_f32("stats.motion_std", {static_cast<int64_t>(s.std.size())}, s.std);
-    for (const auto& p : model.named_parameters()) add_tensor(w, "pae." + p.key(), p.value());
-    for (const auto& p : model.named_buffers()) add_tensor(w, "pae." + p.key(), p.value());
-    for (const auto& [name, t] : optimizer_state) add_tensor(w, name, t);
-    w.write(path);
-}
-
-struct LoadedModel {
-    PAEConfig config;
-    Stats stats;
-    std::shared_ptr<MotionAutoencoderImpl> model;
-    json training;
-};
-
-LoadedModel load_model(const fs::path& path) {
-    io::BundleReader r = io::BundleReader::open(path);
-    json j             = json::parse(r.json());
-    PF_EXPECT_INPUT(j.value("kind", "") == "pae", (Where{path.string(), 0, "kind"}), "not a PAE model file");
-    LoadedModel m;
-    m.config     = PAEConfig::from_json(j["config"].dump(), path.string());
-    m.training   = j.value("training", json::object());
-    m.stats.mean = r.f32("stats.motion_mean", {-1});
-    m.stats.std  = r.f32("stats.motion_std", {static_cast<int64_t>(m.stats.mean.size())});
-    m.model      = make_autoencoder(m.config, static_cast<int>(m.stats.mean.size()));
-    for (auto& p : m.model->named_parameters()) load_tensor(r, "pae." + p.key(), p.value());
-    for (auto& p : m.model->named_buffers()) load_tensor(r, "pae." + p.key(), p.value());
-    return m;
 }
 
 // libtorch keys optimiser state by the parameter's TensorImpl address, printed.
@@ -238,8 +183,8 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
             opt.emplace_back("optimizer." + std::to_string(i) + ".exp_avg", st.exp_avg());
             opt.emplace_back("optimizer." + std::to_string(i) + ".exp_avg_sq", st.exp_avg_sq());
         }
-        write_model(checkpoint, *model, c, stats, {{"step", step}, {"seconds", seconds}, {"log", log_lines}},
-                    opt);
+        write_pae_model(checkpoint, *model, c, stats.mean, stats.std,
+                        json{{"step", step}, {"seconds", seconds}, {"log", log_lines}}.dump(), opt);
     };
 
     const auto start = std::chrono::steady_clock::now();
@@ -289,30 +234,27 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
     summary.seconds    = now_s();
     summary.train_loss = ema;
     save_checkpoint(summary.seconds);
-    write_model(o.model_dir / kModelFile, *model, c, stats,
-                {{"step", step},
-                 {"seconds", summary.seconds},
-                 {"data", fs::absolute(o.data_dir).string()},
-                 {"train_split", o.train_split},
-                 {"val_loss", summary.val_loss},
-                 {"log", log_lines}},
-                {});
+    write_pae_model(o.model_dir / kModelFile, *model, c, stats.mean, stats.std,
+                    json{{"step", step},
+                         {"seconds", summary.seconds},
+                         {"data", fs::absolute(o.data_dir).string()},
+                         {"train_split", o.train_split},
+                         {"val_loss", summary.val_loss},
+                         {"log", log_lines}}
+                        .dump());
     return summary;
 }
 
 ReconReport evaluate_pae(const fs::path& model_dir, const fs::path& data_dir, const std::string& split,
                          int n_worst) {
-    fs::path path = fs::is_directory(model_dir) ? model_dir / kModelFile : model_dir;
-    PF_EXPECT_INPUT(fs::exists(path), (Where{path.string(), 0, ""}),
-                    "no trained model; run 'phasefusion train-pae'");
-    LoadedModel lm = load_model(path);
+    PAEModelFile lm = load_pae_model(model_dir);
     torch::set_num_threads(runtime_threads());
     data::DatasetDir dir(data_dir);
-    const int D = static_cast<int>(lm.stats.mean.size());
+    const int D = static_cast<int>(lm.mean.size());
     motion::HmlLayout layout((D - 8) / 12 + 1);
     // The model's own statistics normalise, whatever the dataset folder holds.
-    PAEData data(dir, split, lm.config, lm.stats.mean, lm.stats.std);
-    auto mean = torch::tensor(lm.stats.mean), std = torch::tensor(lm.stats.std);
+    PAEData data(dir, split, lm.config, lm.mean, lm.std);
+    auto mean = torch::tensor(lm.mean), std = torch::tensor(lm.std);
     torch::NoGradGuard no_grad;
     lm.model->eval();
     ReconReport report;
@@ -362,16 +304,14 @@ ReconReport evaluate_pae(const fs::path& model_dir, const fs::path& data_dir, co
 
 std::vector<double> model_frame_embedding(const fs::path& model, const std::vector<float>& features, int T,
                                           int D, int& dim, int half_window) {
-    fs::path path  = fs::is_directory(model) ? model / kModelFile : model;
-    LoadedModel lm = load_model(path);
-    PF_EXPECT_INPUT(static_cast<int>(lm.stats.mean.size()) == D,
-                    (Where{path.string(), 0, "stats.motion_mean"}),
-                    "the model has {} feature columns, the data {}", lm.stats.mean.size(), D);
+    const fs::path path = fs::is_directory(model) ? model / kModelFile : model;
+    PAEModelFile lm     = load_pae_model(path);
+    PF_EXPECT_INPUT(static_cast<int>(lm.mean.size()) == D, (Where{path.string(), 0, "stats.motion_mean"}),
+                    "the model has {} feature columns, the data {}", lm.mean.size(), D);
     torch::NoGradGuard no_grad;
     lm.model->eval();
     std::vector<float> norm(features.size());
-    for (size_t i = 0; i < features.size(); ++i)
-        norm[i] = (features[i] - lm.stats.mean[i % D]) / lm.stats.std[i % D];
+    for (size_t i = 0; i < features.size(); ++i) norm[i] = (features[i] - lm.mean[i % D]) / lm.std[i % D];
     auto x =
         torch::from_blob(norm.data(), {1, T, D}, torch::kFloat).transpose(1, 2).contiguous();  // [1, D, T]
     torch::Tensor d;                                                                           // [T, dim]

@@ -1,5 +1,5 @@
 if(PF_WITH_TORCH)
-    pf_add_test_executable(test_pae unit pae_torch_test.cpp)
+    pf_add_test_executable(test_pae unit pae_torch_test.cpp phase_codec_test.cpp)
     target_link_libraries(test_pae PRIVATE pf_phase pf_io)
     pf_use_torch(test_pae)
 endif()
