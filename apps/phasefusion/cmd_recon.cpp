@@ -27,6 +27,8 @@ RunFn setup_recon(CLI::App& app) {
         std::printf("split %s: %d clips, %lld frames\n", o->split.c_str(), r.clips, r.frames);
         std::printf("MPJPE root-relative %.2f mm, global %.2f mm, feature MSE (normalised) %.5f\n",
                     r.mpjpe_mm, r.global_mpjpe_mm, r.feature_mse);
+        std::printf("  inside the primary segments %.2f mm (%.0f%% of frames), on the ramps %.2f mm\n",
+                    r.mpjpe_periodic_mm, 100.0 * r.periodic_fraction, r.mpjpe_ramp_mm);
         for (const auto& [id, mm] : r.worst) std::printf("  worst: %s %.2f mm\n", id.c_str(), mm);
         if (!o->json.empty()) {
             nlohmann::json worst = nlohmann::json::array();
@@ -36,6 +38,9 @@ RunFn setup_recon(CLI::App& app) {
                                 {"frames", r.frames},
                                 {"mpjpe_mm", r.mpjpe_mm},
                                 {"global_mpjpe_mm", r.global_mpjpe_mm},
+                                {"mpjpe_periodic_mm", r.mpjpe_periodic_mm},
+                                {"mpjpe_ramp_mm", r.mpjpe_ramp_mm},
+                                {"periodic_fraction", r.periodic_fraction},
                                 {"feature_mse", r.feature_mse},
                                 {"worst", worst}};
             write_file_atomic(o->json, j.dump(1) + "\n");

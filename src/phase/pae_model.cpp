@@ -90,19 +90,17 @@ DeepPhaseAEImpl::DeepPhaseAEImpl(const PAEConfig& config, int feature_dim) : con
 
 torch::Tensor DeepPhaseAEImpl::reconstruct(const PAEBatch& b) {
     const int64_t N = config_.window_frames, B = b.features.size(0), T = b.features.size(1);
-    // Pad every window to N frames by repeating its last real frame (the FFT needs one length).
-    auto x = b.features.transpose(1, 2);  // [B, D, T]
-    if (T < N) x = F::pad(x, F::PadFuncOptions({0, N - T}).mode(torch::kReplicate));
-    std::vector<torch::Tensor> rows;
-    for (int64_t i = 0; i < B; ++i) {
-        int len = b.lengths[i];
-        auto xi = x[i].index({torch::indexing::Slice(), torch::indexing::Slice(0, len)});
-        if (len < N)
-            xi = F::pad(xi.unsqueeze(0), F::PadFuncOptions({0, N - len}).mode(torch::kReplicate)).squeeze(0);
-        rows.push_back(xi);
-    }
-    x          = torch::stack(rows);                                           // [B, D, N]
-    auto z     = encoder_->forward(x);                                         // [B, P, N]
+    // Pad every window to N frames by repeating its last real frame (the FFT needs one length):
+    // frame t of window b reads frame min(t, length_b - 1).
+    std::vector<int64_t> last(b.lengths.begin(), b.lengths.end());
+    auto idx    = torch::minimum(torch::arange(N, torch::kLong).view({1, -1}),
+                                 torch::tensor(last, torch::kLong).view({-1, 1}) - 1);  // [B, N]
+    auto padded = b.features;
+    if (T < N)
+        padded = F::pad(padded.transpose(1, 2), F::PadFuncOptions({0, N - T}).mode(torch::kReplicate))
+                     .transpose(1, 2);                                                            // [B, N, D]
+    auto x = padded.gather(1, idx.unsqueeze(-1).expand({B, N, padded.size(2)})).transpose(1, 2);  // [B, D, N]
+    auto z = encoder_->forward(x);                                                                // [B, P, N]
     auto spec  = torch::fft::rfft(z, c10::nullopt, -1);                        // [B, P, N/2 + 1]
     auto power = spec.abs().pow(2).index({"...", torch::indexing::Slice(1)});  // without DC
     auto bins  = torch::arange(1, power.size(-1) + 1, z.options());

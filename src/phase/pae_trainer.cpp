@@ -259,8 +259,8 @@ ReconReport evaluate_pae(const fs::path& model_dir, const fs::path& data_dir, co
     lm.model->eval();
     ReconReport report;
     std::map<int, std::pair<double, long long>> per_clip;  // clip -> (sum of frame errors, frames)
-    double sum_local = 0, sum_global = 0, sum_mse = 0;
-    long long n_frames  = 0;
+    double sum_local = 0, sum_global = 0, sum_mse = 0, sum_periodic = 0;
+    long long n_frames = 0, n_periodic = 0;
     const auto& windows = data.windows();
     for (size_t i = 0; i < windows.size(); i += 32) {
         std::vector<std::pair<int, int>> items;
@@ -276,10 +276,13 @@ ReconReport evaluate_pae(const fs::path& model_dir, const fs::path& data_dir, co
             (recover_from_ric_torch(pred, layout) - recover_from_ric_torch(b.raw_features, layout))
                 .norm(2, -1)
                 .mean(-1);
-        auto mse = (pn - b.features).pow(2).mean(-1);
+        auto mse      = (pn - b.features).pow(2).mean(-1);
+        auto per_mask = b.periodic.to(torch::kDouble) * b.mask.to(torch::kDouble);  // [B, T]
         for (size_t k = 0; k < items.size(); ++k) {
             int len  = b.lengths[k];
             double l = e_local[k].slice(0, 0, len).sum().item<double>();
+            sum_periodic += (e_local[k] * per_mask[k]).sum().item<double>();
+            n_periodic += static_cast<long long>(per_mask[k].sum().item<double>());
             sum_local += l;
             sum_global += e_global[k].slice(0, 0, len).sum().item<double>();
             sum_mse += mse[k].slice(0, 0, len).sum().item<double>();
@@ -289,12 +292,17 @@ ReconReport evaluate_pae(const fs::path& model_dir, const fs::path& data_dir, co
             pc.second += len;
         }
     }
-    report.clips           = static_cast<int>(data.ids().size());
-    report.frames          = n_frames;
-    const double frames    = static_cast<double>(n_frames);
-    report.mpjpe_mm        = 1000.0 * sum_local / frames;
-    report.global_mpjpe_mm = 1000.0 * sum_global / frames;
-    report.feature_mse     = sum_mse / frames;
+    report.clips             = static_cast<int>(data.ids().size());
+    report.frames            = n_frames;
+    const double frames      = static_cast<double>(n_frames);
+    report.mpjpe_mm          = 1000.0 * sum_local / frames;
+    report.global_mpjpe_mm   = 1000.0 * sum_global / frames;
+    report.feature_mse       = sum_mse / frames;
+    report.periodic_fraction = static_cast<double>(n_periodic) / frames;
+    report.mpjpe_periodic_mm = n_periodic > 0 ? 1000.0 * sum_periodic / static_cast<double>(n_periodic) : 0;
+    report.mpjpe_ramp_mm     = n_frames > n_periodic ? 1000.0 * (sum_local - sum_periodic) /
+                                                       static_cast<double>(n_frames - n_periodic)
+                                                     : 0;
     for (const auto& [clip, e] : per_clip)
         report.worst.emplace_back(data.ids()[clip], 1000.0 * e.first / static_cast<double>(e.second));
     std::sort(report.worst.begin(), report.worst.end(), [](auto& a, auto& b) { return a.second > b.second; });

@@ -33,9 +33,13 @@ PAETrainSummary train_pae(const PAETrainOptions& options);
 struct ReconReport {
     int clips              = 0;
     long long frames       = 0;
-    double mpjpe_mm        = 0;                         // root-relative, heading frame
-    double global_mpjpe_mm = 0;                         // recovered trajectories, per window
-    double feature_mse     = 0;                         // normalised features
+    double mpjpe_mm        = 0;  // root-relative, heading frame
+    double global_mpjpe_mm = 0;  // recovered trajectories, per window
+    double feature_mse     = 0;  // normalised features
+    // Root-relative mm on the frames inside the primary segment (eq. 2) and on the lead-in and
+    // lead-out ramps (eq. 3), which carry no information of their own.
+    double mpjpe_periodic_mm = 0, mpjpe_ramp_mm = 0;
+    double periodic_fraction = 0;                       // of all frames
     std::vector<std::pair<std::string, double>> worst;  // clip, root-relative mm
 };
 

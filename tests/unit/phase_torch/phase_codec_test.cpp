@@ -92,3 +92,36 @@ TEST(PhaseCodec, RefusesAMissingModel) {
 
 }  // namespace
 }  // namespace phasefusion::phase
+
+namespace phasefusion::phase {
+namespace {
+
+// The DeepPhase baseline pads each window by repeating its own last frame: a window's
+// reconstruction must not depend on what it is batched with.
+TEST(DeepPhaseAE, AWindowsReconstructionIgnoresItsBatchMates) {
+    torch::manual_seed(3);
+    PAEConfig c;
+    c.kind             = PAEKind::DeepPhase;
+    c.window_frames    = 24;
+    c.decoder_channels = 8;
+    c.deepphase_kernel = 5;
+    DeepPhaseAE model(c, 263);
+    model->eval();
+    torch::NoGradGuard no_grad;
+    auto make = [](torch::Tensor f, std::vector<int> lengths) {
+        PAEBatch b;
+        b.features = f;
+        b.lengths  = std::move(lengths);
+        return b;
+    };
+    auto a = torch::randn({1, 24, 263}), s = torch::randn({1, 15, 263});
+    auto both =
+        model->reconstruct(make(torch::cat({a, torch::constant_pad_nd(s, {0, 0, 0, 9}, 7.0)}), {24, 15}));
+    auto alone_a = model->reconstruct(make(a, {24}));
+    auto alone_s = model->reconstruct(make(s, {15}));
+    EXPECT_LT((both[0] - alone_a[0]).abs().max().item<float>(), 1e-5f);
+    EXPECT_LT((both[1].slice(0, 0, 15) - alone_s[0]).abs().max().item<float>(), 1e-5f);
+}
+
+}  // namespace
+}  // namespace phasefusion::phase
