@@ -11,21 +11,6 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "fuzzer-no-link")
                     "(see fuzz/README.md)")
 endif()
 
-# clang 14 with libstdc++ 12 has no std::source_location (core/error.h needs it): force a stand-in
-# into the libraries the fuzzers link and into the fuzzers themselves. Newer clang needs none.
-include(CheckCXXSourceCompiles)
-check_cxx_source_compiles("#include <source_location>
-int main() { return static_cast<int>(std::source_location::current().line()); }" PF_HAVE_SOURCE_LOCATION)
-set(PF_FUZZ_COMPAT "")
-if(NOT PF_HAVE_SOURCE_LOCATION)
-    set(PF_FUZZ_COMPAT "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/compat/source_location.h")
-    foreach(lib pf_core pf_motion pf_io pf_data pf_phase_signal pf_plot)
-        if(TARGET ${lib})
-            target_compile_options(${lib} PRIVATE ${PF_FUZZ_COMPAT})
-        endif()
-    endforeach()
-endif()
-
 set(PF_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 
 add_custom_target(fuzz)
@@ -36,7 +21,7 @@ function(pf_fuzz_target name)
     add_executable(fuzz_${name} fuzz_${name}.cpp ${ARG_UNPARSED_ARGUMENTS})
     target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(fuzz_${name} PRIVATE ${ARG_LIBS})
-    target_compile_options(fuzz_${name} PRIVATE ${PF_FUZZ_FLAGS} ${PF_FUZZ_COMPAT})
+    target_compile_options(fuzz_${name} PRIVATE ${PF_FUZZ_FLAGS})
     target_link_options(fuzz_${name} PRIVATE ${PF_FUZZ_FLAGS})
     pf_set_warnings(fuzz_${name})
     add_dependencies(fuzz fuzz_${name})

@@ -36,7 +36,7 @@ void Error::rebuild() {
     for (const auto& c : context_) what_ += " (while " + c + ")";
 }
 
-void throw_internal(const std::source_location& loc, const std::string& message) {
+void throw_internal(const SourceLocation& loc, const std::string& message) {
     Where where{std::filesystem::path(loc.file_name()).filename().string(), static_cast<long>(loc.line()),
                 ""};
     throw Error(ErrorKind::Internal, std::move(where), message);

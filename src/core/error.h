@@ -2,12 +2,51 @@
 
 #include <fmt/format.h>
 
-#include <source_location>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include <version>
+
+// libstdc++ 12 defines std::source_location only when the compiler has __builtin_source_location
+// (g++ 11+, clang 15+); Debian 12's clang 14, which builds the fuzzers, lacks it. SourceLocation
+// is the standard type where it exists and a stand-in with the same interface, built from the
+// older __builtin_FILE/LINE builtins that every supported compiler has, where it does not.
+#if defined(__cpp_lib_source_location)
+#include <source_location>
+#endif
 
 namespace phasefusion {
+
+#if defined(__cpp_lib_source_location)
+using SourceLocation = std::source_location;
+#else
+class SourceLocation {
+  public:
+    static constexpr SourceLocation current(const char* file           = __builtin_FILE(),
+                                            const char* function       = __builtin_FUNCTION(),
+                                            std::uint_least32_t line   = __builtin_LINE(),
+                                            std::uint_least32_t column = __builtin_COLUMN()) noexcept {
+        SourceLocation loc;
+        loc.file_     = file;
+        loc.function_ = function;
+        loc.line_     = line;
+        loc.column_   = column;
+        return loc;
+    }
+    constexpr SourceLocation() noexcept = default;
+    constexpr std::uint_least32_t line() const noexcept { return line_; }
+    constexpr std::uint_least32_t column() const noexcept { return column_; }
+    constexpr const char* file_name() const noexcept { return file_; }
+    constexpr const char* function_name() const noexcept { return function_; }
+
+  private:
+    const char* file_           = "";
+    const char* function_       = "";
+    std::uint_least32_t line_   = 0;
+    std::uint_least32_t column_ = 0;
+};
+#endif
 
 // Where a problem lies, in the user's terms: an input file with a line (1-based, 0 = unknown) and
 // optionally a named field (a JSON key, a BVH channel, an npy header key, a bundle entry).
@@ -53,7 +92,7 @@ class Error : public std::exception {
     std::string what_;
 };
 
-[[noreturn]] void throw_internal(const std::source_location& loc, const std::string& message);
+[[noreturn]] void throw_internal(const SourceLocation& loc, const std::string& message);
 
 }  // namespace phasefusion
 
@@ -71,6 +110,6 @@ class Error : public std::exception {
 #define PF_CHECK(cond, ...)                                                                        \
     do {                                                                                           \
         if (!(cond))                                                                               \
-            ::phasefusion::throw_internal(std::source_location::current(),                         \
+            ::phasefusion::throw_internal(::phasefusion::SourceLocation::current(),                \
                                           ::fmt::format("check failed: " #cond ": " __VA_ARGS__)); \
     } while (0)
