@@ -12,6 +12,7 @@ packages=(
     libtorch-dev libgoogle-perftools-dev
     libgtest-dev libgmock-dev googletest
     libfmt-dev nlohmann-json3-dev libcli11-dev libcairo2-dev
+    libicu-dev zlib1g-dev
     clang libclang-rt-14-dev clang-format
 )
 

@@ -19,9 +19,10 @@ add_executable(phasefusion
     cmd_import.cpp
     cmd_info.cpp
     cmd_recover.cpp
+    cmd_tokenize.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(phasefusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(phasefusion PRIVATE pf_data pf_plot CLI11::CLI11)
+target_link_libraries(phasefusion PRIVATE pf_data pf_plot pf_text_tokenizer CLI11::CLI11)
 # The PAE commands need libtorch; a torch-free build (sanitizers, fuzzing) has the rest.
 if(PF_WITH_TORCH)
     target_sources(phasefusion PRIVATE cmd_ablate_pae.cpp cmd_recon.cpp cmd_segments.cpp cmd_train_pae.cpp)

@@ -7,6 +7,7 @@ RunFn setup_recover(CLI::App& app);
 RunFn setup_import(CLI::App& app);
 RunFn setup_info(CLI::App& app);
 RunFn setup_export(CLI::App& app);
+RunFn setup_tokenize(CLI::App& app);
 #ifdef PF_HAVE_TORCH
 RunFn setup_train_pae(CLI::App& app);
 RunFn setup_recon(CLI::App& app);
@@ -31,6 +32,8 @@ const std::vector<CommandSpec>& all_commands() {
         {"features", "Joint positions npy [T, J, 3] -> HumanML3D features npy [T-1, 263|251]",
          setup_features},
         {"recover", "HumanML3D features npy [T, 263|251] -> joint positions npy [T, J, 3]", setup_recover},
+        {"tokenize", "A caption -> CLIP token ids (openai/CLIP's BPE, exactly), as a line on stdout",
+         setup_tokenize},
     };
     return commands;
 }
