@@ -13,3 +13,16 @@ add_library(pf_text_tokenizer STATIC
     unicode_text.cpp)
 target_link_libraries(pf_text_tokenizer PUBLIC pf_core PRIVATE PkgConfig::ICU_UC ZLIB::ZLIB)
 pf_set_warnings(pf_text_tokenizer)
+
+# The per-caption text feature cache (torch-free).
+add_library(pf_text_features STATIC text_feature_cache.cpp)
+target_link_libraries(pf_text_features PUBLIC pf_io)
+pf_set_warnings(pf_text_features)
+
+# The CLIP text transformer (libtorch).
+if(PF_WITH_TORCH)
+    add_library(pf_clip STATIC clip_text_model.cpp)
+    target_link_libraries(pf_clip PUBLIC pf_text_features)
+    pf_use_torch(pf_clip)
+    pf_set_warnings(pf_clip)
+endif()
