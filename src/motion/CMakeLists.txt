@@ -2,6 +2,7 @@ add_library(pf_motion STATIC
     euler.cpp
     hml_features.cpp
     hml_layout.cpp
+    hml_mirror.cpp
     hml_recover.cpp
     hml_skeleton.cpp
     quaternion.cpp

@@ -28,6 +28,7 @@ void visit_fields(PAEConfig& c, Fn&& fn) {
     fn("window_frames", c.window_frames);
     fn("window_stride", c.window_stride);
     fn("min_frames", c.min_frames);
+    fn("mirror", c.mirror);
     fn("fps", c.fps);
     fn("lambda_local", c.lambda_local);
     fn("lambda_global", c.lambda_global);

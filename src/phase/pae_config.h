@@ -31,7 +31,8 @@ struct PAEConfig {
     // Data.
     int window_frames = 96;  // training windows, frames at the dataset fps
     int window_stride = 48;
-    int min_frames    = 16;  // shorter clips are left out
+    int min_frames    = 16;     // shorter clips are left out
+    bool mirror       = false;  // train on every clip and its left/right mirror (motion/hml_mirror)
     double fps        = 20.0;
     // Loss (eq. 4): feature MSE + lambda_local * root-relative joints + lambda_global * FK joints.
     double lambda_local  = 1.0;

@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "motion/hml_layout.h"
+#include "motion/hml_mirror.h"
 
 namespace phasefusion::phase {
 
@@ -15,8 +16,9 @@ double time_control(int t, int T, int ts, int te, bool& periodic) {
 }
 
 PAEData::PAEData(const data::DatasetDir& dir, const std::string& split, const PAEConfig& config,
-                 const std::vector<float>& mean, const std::vector<float>& std)
+                 const std::vector<float>& mean, const std::vector<float>& std, bool mirror)
     : config_(config) {
+    std::vector<std::pair<std::string, motion::FeatureFrames>> clips;
     for (const auto& id : dir.split_ids(split)) {
         motion::FeatureFrames f = dir.read_features(id);
         if (dim_ == 0) dim_ = f.dim;
@@ -27,6 +29,14 @@ PAEData::PAEData(const data::DatasetDir& dir, const std::string& split, const PA
             ++n_short_;
             continue;
         }
+        if (mirror) {
+            const auto& skeleton = f.dim == motion::kit_skeleton().feature_dim() ? motion::kit_skeleton()
+                                                                                 : motion::t2m_skeleton();
+            clips.emplace_back(id + "_M", motion::mirror_hml_features(f, skeleton));
+        }
+        clips.emplace_back(id, std::move(f));
+    }
+    for (auto& [id, f] : clips) {
         motion::FeatureFrames n = f;
         for (int t = 0; t < n.n_frames; ++t)
             for (int k = 0; k < n.dim; ++k) n.row(t)[k] = (n.row(t)[k] - mean[k]) / std[k];

@@ -23,8 +23,10 @@ struct PAEWindow {
 // window_frames (stride window_stride), each with its top-W (ts, te) pool.
 class PAEData {
   public:
+    // `mirror`: add every clip's left/right mirror as a clip of its own (id + "_M"), as training
+    // augmentation; evaluation splits leave it off.
     PAEData(const data::DatasetDir& dir, const std::string& split, const PAEConfig& config,
-            const std::vector<float>& mean, const std::vector<float>& std);
+            const std::vector<float>& mean, const std::vector<float>& std, bool mirror = false);
 
     const std::vector<std::string>& ids() const { return ids_; }
     const std::vector<PAEWindow>& windows() const { return windows_; }

@@ -128,7 +128,7 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
                     "{} columns is not a HumanML3D layout", D);
 
     log::info("train-pae", "loading {} and {} splits of {}", o.train_split, o.val_split, o.data_dir.string());
-    PAEData train(dir, o.train_split, c, stats.mean, stats.std);
+    PAEData train(dir, o.train_split, c, stats.mean, stats.std, c.mirror);
     PAEData val(dir, o.val_split, c, stats.mean, stats.std);
     log::info("train-pae", "{} train windows ({} clips, {} frames), {} val windows; {} short clips left out",
               train.windows().size(), train.ids().size(), train.n_frames(), val.windows().size(),
