@@ -15,7 +15,7 @@ out=$build/corpus
 [[ -d $shared/data ]] || { echo "make_corpus.sh: no $shared/data (set SHARED=...)" >&2; exit 2; }
 
 rm -rf "$out"
-mkdir -p "$out"/{bvh,npy,texts,tsv,rigmap,bundle,config}
+mkdir -p "$out"/{bvh,npy,texts,tsv,rigmap,bundle,config,tokenizer}
 
 # --- bvh: real files cut to a few frames, then hand-made edge cases -------------------------------
 # cut_bvh IN FRAMES OUT: the HIERARCHY as is, 'Frames: FRAMES', the Frame Time line, FRAMES lines.
@@ -269,6 +269,28 @@ bundle(f"{out}/bundle/pae.bundle",
 bundle(f"{out}/bundle/odd_align.bundle",
        [("u", "U8", [3], b"xyz"), ("h", "F16", [2], b"\x00\x3c\x00\xc0"), ("d", "F64", [1], struct.pack("<d", 2.5)),
         ("i", "I32", [2, 1], struct.pack("<ii", -1, 7)), ("z", "F32", [0, 4], b"")])
+EOF
+
+# --- tokenizer: every CLIP golden caption as raw UTF-8, plus broken bytes and mojibake ----------
+python3 - "$shared/golden/clip_tokens.jsonl" "$out/tokenizer" <<'EOF'
+import json, sys
+src, dst = sys.argv[1], sys.argv[2]
+with open(src, encoding="utf-8") as f:
+    for i, line in enumerate(f, 1):
+        if line.strip():
+            with open(f"{dst}/golden_{i:03d}.txt", "wb") as out:
+                out.write(json.loads(line)["text"].encode("utf-8", "surrogatepass"))
+extra = {
+    "invalid_utf8": b"a person \xff\xfe walks \xc3 \xed\xa0\x80\xed\xb0\x80 \xf4\x90\x80\x80 \xc0\x80",
+    "mojibake_layers": "\u00c3\u0192\u00c2\u00a9 voil\u00c3 la \u00e2\u20ac\u0153q\u00e2\u20ac\ufffd".encode(),
+    "c1_and_lossy": b"\xc2\x85\xc2\x9d\x1a?\xc3?",
+    "entities": b"&amp;amp; &notit; &#x110000; &#0; &EACUTE; <b>&lt;</b>\n&amp;",
+    "escapes": b"\x1b[31;1mred\x1b[0m\r\n\xe2\x80\xa8\xef\xbb\xbf\xef\xbc\xa1",
+    "specials": b"<|startoftext|><|ENDOFTEXT|>'S 'll \xc5\xbf'\xc5\xbf",
+}
+for name, data in extra.items():
+    with open(f"{dst}/{name}.txt", "wb") as out:
+        out.write(data)
 EOF
 
 chmod -R u+w "$out"

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <limits>
 #include <mutex>
+#include <queue>
 
 #include "core/error.h"
 #include "text/clip_text_clean.h"
@@ -204,29 +205,21 @@ const std::string& ClipTokenizer::token_text(int id) const {
     return vocab_->tokens[static_cast<std::size_t>(id)];
 }
 
-std::vector<int> ClipTokenizer::bpe(std::string_view piece) const {
-    // simple_tokenizer's cache starts with the two special tokens, so they come out whole.
-    if (piece == kStartText) return {vocab_->start_id};
-    if (piece == kEndText) return {vocab_->end_id};
-    {
-        std::lock_guard lock(cache_->mutex);
-        if (auto it = cache_->words.find(std::string(piece)); it != cache_->words.end()) return it->second;
-    }
-    std::vector<int> word;
-    word.reserve(piece.size());
-    for (std::size_t i = 0; i < piece.size(); ++i) {
-        const auto b = static_cast<unsigned char>(piece[i]);
-        word.push_back(i + 1 == piece.size() ? vocab_->byte_eow_id[b] : vocab_->byte_id[b]);
-    }
-    // Merge the lowest-ranked adjacent pair everywhere it occurs, until no pair has a rank.
+namespace {
+
+// simple_tokenizer.bpe's loop as written: find the lowest-ranked adjacent pair, merge it everywhere
+// left to right, repeat. O(length x merges): the reference for the heap version below.
+template <typename Ranks>
+std::vector<int> merge_reference(std::vector<int> word, const Ranks& ranks,
+                                 const std::vector<int>& merged_id) {
     std::vector<int> next;
     while (word.size() > 1) {
         int best          = std::numeric_limits<int>::max();
         std::uint64_t key = 0;
         for (std::size_t i = 0; i + 1 < word.size(); ++i) {
             const std::uint64_t k = pair_key(word[i], word[i + 1]);
-            auto it               = vocab_->ranks.find(k);
-            if (it != vocab_->ranks.end() && it->second < best) {
+            auto it               = ranks.find(k);
+            if (it != ranks.end() && it->second < best) {
                 best = it->second;
                 key  = k;
             }
@@ -237,7 +230,7 @@ std::vector<int> ClipTokenizer::bpe(std::string_view piece) const {
         next.clear();
         for (std::size_t i = 0; i < word.size();) {
             if (word[i] == first && i + 1 < word.size() && word[i + 1] == second) {
-                next.push_back(vocab_->merged_id[static_cast<std::size_t>(best)]);
+                next.push_back(merged_id[static_cast<std::size_t>(best)]);
                 i += 2;
             } else {
                 next.push_back(word[i++]);
@@ -245,6 +238,91 @@ std::vector<int> ClipTokenizer::bpe(std::string_view piece) const {
         }
         word.swap(next);
     }
+    return word;
+}
+
+// The same merges in O(length log length), for long words (a caption of CJK text without spaces
+// is one word): a heap of (rank, left position) over a linked list of symbols. All occurrences of
+// the lowest rank are merged left to right before any pair they create is considered, exactly as
+// the reference loop does.
+template <typename Ranks>
+std::vector<int> merge_heap(const std::vector<int>& word, const Ranks& ranks,
+                            const std::vector<int>& merged_id) {
+    const int n = static_cast<int>(word.size());
+    std::vector<int> id(word), prev(word.size()), next(word.size());
+    std::vector<char> alive(word.size(), 1);
+    for (int i = 0; i < n; ++i) {
+        prev[static_cast<std::size_t>(i)] = i - 1;
+        next[static_cast<std::size_t>(i)] = i + 1 < n ? i + 1 : -1;
+    }
+    using Entry = std::pair<int, int>;  // (rank, left position)
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap;
+    const auto at      = [](std::vector<int>& v, int i) -> int& { return v[static_cast<std::size_t>(i)]; };
+    const auto push_at = [&](int left) {
+        if (left < 0 || at(next, left) < 0) return;
+        auto it = ranks.find(pair_key(at(id, left), at(id, at(next, left))));
+        if (it != ranks.end()) heap.emplace(it->second, left);
+    };
+    for (int i = 0; i + 1 < n; ++i) push_at(i);
+    std::vector<int> positions, merged;
+    while (!heap.empty()) {
+        const int rank = heap.top().first;
+        positions.clear();
+        while (!heap.empty() && heap.top().first == rank) {
+            positions.push_back(heap.top().second);
+            heap.pop();
+        }
+        std::sort(positions.begin(), positions.end());
+        positions.erase(std::unique(positions.begin(), positions.end()), positions.end());
+        merged.clear();
+        const int result = merged_id[static_cast<std::size_t>(rank)];
+        for (int p : positions) {
+            // Still this pair here? (Stale entries, and the right half of an overlapping A A A.)
+            if (!alive[static_cast<std::size_t>(p)] || at(next, p) < 0) continue;
+            auto it = ranks.find(pair_key(at(id, p), at(id, at(next, p))));
+            if (it == ranks.end() || it->second != rank) continue;
+            const int q                        = at(next, p);
+            at(id, p)                          = result;
+            alive[static_cast<std::size_t>(q)] = 0;
+            at(next, p)                        = at(next, q);
+            if (at(next, q) >= 0) at(prev, at(next, q)) = p;
+            merged.push_back(p);
+        }
+        for (int p : merged) {
+            push_at(at(prev, p));
+            push_at(p);
+        }
+    }
+    std::vector<int> out;
+    for (int i = 0; i >= 0; i = at(next, i)) out.push_back(at(id, i));
+    return out;
+}
+
+constexpr std::size_t kHeapMergeFrom = 32;  // symbols; shorter words take the plain loop
+
+}  // namespace
+
+std::vector<int> ClipTokenizer::encode_word(std::string_view piece, bool reference_algorithm) const {
+    std::vector<int> word;
+    word.reserve(piece.size());
+    for (std::size_t i = 0; i < piece.size(); ++i) {
+        const auto b = static_cast<unsigned char>(piece[i]);
+        word.push_back(i + 1 == piece.size() ? vocab_->byte_eow_id[b] : vocab_->byte_id[b]);
+    }
+    if (reference_algorithm || word.size() < kHeapMergeFrom)
+        return merge_reference(std::move(word), vocab_->ranks, vocab_->merged_id);
+    return merge_heap(word, vocab_->ranks, vocab_->merged_id);
+}
+
+std::vector<int> ClipTokenizer::bpe(std::string_view piece) const {
+    // simple_tokenizer's cache starts with the two special tokens, so they come out whole.
+    if (piece == kStartText) return {vocab_->start_id};
+    if (piece == kEndText) return {vocab_->end_id};
+    {
+        std::lock_guard lock(cache_->mutex);
+        if (auto it = cache_->words.find(std::string(piece)); it != cache_->words.end()) return it->second;
+    }
+    std::vector<int> word = encode_word(piece);
     {
         std::lock_guard lock(cache_->mutex);
         if (cache_->words.size() >= kMaxCachedWords) cache_->words.clear();
@@ -254,6 +332,9 @@ std::vector<int> ClipTokenizer::bpe(std::string_view piece) const {
 }
 
 std::vector<int> ClipTokenizer::encode(std::string_view text) const {
+    PF_EXPECT_INPUT(text.size() <= kMaxTextBytes, (Where{"", 0, "text"}),
+                    "the caption is {} bytes; at most {} are tokenized (CLIP reads 77 tokens)", text.size(),
+                    kMaxTextBytes);
     std::vector<int> ids;
     for (const std::u32string& piece : clip_pretokenize(clip_clean_text(text))) {
         const std::vector<int> word = bpe(encode_utf8(piece));

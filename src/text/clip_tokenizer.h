@@ -26,12 +26,20 @@ class ClipTokenizer {
     ClipTokenizer& operator=(ClipTokenizer&&) noexcept;
     ~ClipTokenizer();
 
+    // Longer captions are refused (BadInput, field "text"): CLIP reads 77 tokens, and cleaning
+    // megabytes of text first would only cost time and memory.
+    static constexpr std::size_t kMaxTextBytes = 1u << 20;
+
     std::vector<int> encode(std::string_view text) const;  // BPE ids, no start/end tokens
     // [start] ids [end], at most context_length ids (truncate=true behaviour), no padding.
     std::vector<int> tokenize(std::string_view text, int context_length = 77) const;
     int start_token() const;  // 49406
     int end_token() const;    // 49407
     int vocab_size() const;   // 49408
+
+    // BPE ids of one pre-tokenized piece (UTF-8, no cache, no special tokens). Long pieces use a
+    // heap; reference_algorithm forces simple_tokenizer's own quadratic loop (for tests).
+    std::vector<int> encode_word(std::string_view piece_utf8, bool reference_algorithm = false) const;
 
     // The vocabulary entry of an id in CLIP's byte-to-unicode spelling ("walk</w>"), for tests
     // and debugging.

@@ -46,7 +46,15 @@ bool is_removed_control(char32_t c) {
            c == 0xFEFF || (c >= 0xFFF9 && c <= 0xFFFC);
 }
 
+// Printable ASCII, tabs and newlines, without '&': no fixer changes such a segment.
+bool nothing_to_fix(std::u32string_view text) {
+    for (char32_t c : text)
+        if (!((c >= 0x20 && c < 0x7F && c != U'&') || c == U'\t' || c == U'\n')) return false;
+    return true;
+}
+
 std::u32string fix_segment(std::u32string text, bool unescape_html) {
+    if (nothing_to_fix(text)) return text;
     for (int iteration = 0; iteration < kMaxFixIterations; ++iteration) {
         const std::u32string original = text;
         if (unescape_html) text = ftfy_unescape_html(text);

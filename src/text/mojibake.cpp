@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 #include "text/unicode_text.h"
 
@@ -87,14 +88,60 @@ enum Category : std::uint32_t {
     kUpperCommon = 1u << 11,
     kLowerCommon = 1u << 12,
     kBox         = 1u << 13,
+    // chardata.UTF8_CLUES, for UTF8_DETECTOR_RE (letters that stand for UTF-8 lead and
+    // continuation bytes); the space, a continuation for U+A0, is handled apart.
+    kFirstOf2Clue           = 1u << 14,
+    kFirstOf3Clue           = 1u << 15,
+    kFirstOf4Clue           = 1u << 16,
+    kContinuationClue       = 1u << 17,
+    kContinuationStrictClue = 1u << 18,
 };
 
 struct Range {
     char32_t first, last;
 };
 
-const std::unordered_map<char32_t, std::uint32_t>& category_map() {
-    static const auto map = [] {
+constexpr std::u32string_view kFirstOf2 =
+    U"\u00C2\u00C3\u00C4\u00C5\u00C6\u00C7\u00C8\u00C9\u00CA\u00CB\u00CC\u00CD\u00CE\u00CF\u00D0\u00D1"
+    U"\u00D2\u00D3\u00D4\u00D5\u00D6\u00D7\u00D8\u00D9\u00DA\u00DB\u00DC\u00DD\u00DE\u00DF\u0102\u0106"
+    U"\u010C\u010E\u0110\u0118\u011A\u011E\u0130\u0139\u0143\u0147\u0150\u0158\u015E\u0162\u016E\u0170"
+    U"\u0392\u0393\u0394\u0395\u0396\u0397\u0398\u0399\u039A\u039B\u039C\u039D\u039E\u039F\u03A0\u03A1"
+    U"\u03A3\u03A4\u03A5\u03A6\u03A7\u03A8\u03A9\u03AA\u03AB\u03AC\u03AD\u03AE\u03AF\u0412\u0413\u0414"
+    U"\u0415\u0416\u0417\u0418\u0419\u041A\u041B\u041C\u041D\u041E\u041F\u0420\u0421\u0422\u0423\u0424"
+    U"\u0425\u0426\u0427\u0428\u0429\u042A\u042B\u042C\u042D\u042E\u042F";
+constexpr std::u32string_view kFirstOf3 =
+    U"\u00E0\u00E1\u00E2\u00E3\u00E4\u00E5\u00E6\u00E7\u00E8\u00E9\u00EA\u00EB\u00EC\u00ED\u00EE\u00EF"
+    U"\u0103\u0107\u010D\u010F\u0119\u011B\u013A\u0155\u03B0\u03B1\u03B2\u03B3\u03B4\u03B5\u03B6\u03B7"
+    U"\u03B8\u03B9\u03BA\u03BB\u03BC\u03BD\u03BE\u03BF\u0430\u0431\u0432\u0433\u0434\u0435\u0436\u0437"
+    U"\u0438\u0439\u043A\u043B\u043C\u043D\u043E\u043F";
+constexpr std::u32string_view kFirstOf4 = U"\u00F0\u00F3\u0111\u011F\u03C0\u03C3\u0440\u0443";
+// Letters that decode to bytes 80..BF in some Latin-1-like encoding (besides U+0080..U+00BF).
+constexpr std::u32string_view kContinuationLetters =
+    U"\u0104\u0105\u013D\u013E\u0141\u0142\u0152\u0153\u015A\u015B\u015E\u015F\u0160\u0161\u0164\u0165"
+    U"\u0178\u0179\u017A\u017B\u017C\u017D\u017E\u0192\u02C6\u02C7\u02D8\u02DB\u02DC\u02DD\u0384\u0385"
+    U"\u0386\u0388\u0389\u038A\u038C\u038E\u038F\u0401\u0402\u0403\u0404\u0405\u0406\u0407\u0408\u0409"
+    U"\u040A\u040B\u040C\u040E\u040F\u0451\u0452\u0453\u0454\u0455\u0456\u0457\u0458\u0459\u045A\u045B"
+    U"\u045C\u045E\u045F\u0490\u0491";
+// Punctuation that decodes to bytes 80..BF; the strict set leaves out dashes, quotes, ellipses
+// and the space (which may stand for U+A0).
+constexpr std::u32string_view kContinuationPunct =
+    U"\u2013\u2014\u2015\u2018\u2019\u201A\u201C\u201D\u201E\u2020\u2021\u2022\u2026\u2030\u2039\u203A"
+    U"\u20AC\u2116\u2122 ";
+constexpr std::u32string_view kContinuationStrictPunct =
+    U"\u2020\u2021\u2022\u2030\u2039\u203A\u20AC\u2116\u2122";
+
+// Every categorised character is below U+2600 except U+F8FF, U+FB01, U+FB02 and U+FFFD: a flat
+// table below kFlatLimit (this runs for every character of every caption) and a few checks above.
+constexpr char32_t kFlatLimit = 0x2600;
+
+struct CategoryTable {
+    std::vector<std::uint32_t> flat = std::vector<std::uint32_t>(kFlatLimit, 0);
+    std::unordered_map<char32_t, std::uint32_t> high;
+};
+
+const CategoryTable& category_table() {
+    static const auto table = [] {
+        CategoryTable t;
         std::unordered_map<char32_t, std::uint32_t> m;
         const auto add = [&](std::uint32_t cat, std::initializer_list<Range> ranges) {
             for (const Range& r : ranges)
@@ -197,16 +244,34 @@ const std::unordered_map<char32_t, std::uint32_t>& category_map() {
                    {0x2588, 0x2588},
                    {0x258C, 0x258C},
                    {0x2590, 0x2593}});
-        return m;
+        const auto add_all = [&](std::uint32_t cat, std::u32string_view chars) {
+            for (char32_t c : chars) m[c] |= cat;
+        };
+        add_all(kFirstOf2Clue, kFirstOf2);
+        add_all(kFirstOf3Clue, kFirstOf3);
+        add_all(kFirstOf4Clue, kFirstOf4);
+        add(kContinuationClue | kContinuationStrictClue, {{0x80, 0xBF}});
+        add_all(kContinuationClue | kContinuationStrictClue, kContinuationLetters);
+        add_all(kContinuationClue, kContinuationPunct.substr(0, kContinuationPunct.size() - 1));  // not ' '
+        add_all(kContinuationStrictClue, kContinuationStrictPunct);
+        for (const auto& [c, cat] : m) {
+            if (c < kFlatLimit)
+                t.flat[c] = cat;
+            else
+                t.high[c] = cat;
+        }
+        return t;
     }();
-    return map;
+    return table;
 }
 
 std::uint32_t category(char32_t c) {
     if (c < 0x80) return 0;
-    const auto& m = category_map();
-    auto it       = m.find(c);
-    return it == m.end() ? 0 : it->second;
+    const CategoryTable& t = category_table();
+    if (c < kFlatLimit) return t.flat[c];
+    if (c < 0xF8FF) return 0;
+    auto it = t.high.find(c);
+    return it == t.high.end() ? 0 : it->second;
 }
 
 bool one_of(char32_t c, std::u32string_view set) {
@@ -228,6 +293,15 @@ bool bad_at(std::u32string_view t, std::size_t i) {
     const char32_t c0   = t[i];
     constexpr std::uint32_t kMany =
         kLowerAcc | kUpperAcc | kBox | kStartPunct | kEndPunct | kCurrency | kNumeric | kLaw;
+    // Fast exit: every alternative starts with a categorised character, or with an ASCII letter,
+    // one of ".,?!" or a space that a categorised character (or a space, then one) follows.
+    constexpr std::uint32_t kBadness = kFirstOf2Clue - 1;  // the badness.py categories
+    if ((category(c0) & kBadness) == 0) {
+        const bool starter = c0 < 0x80 ? is_ascii_letter(c0) || one_of(c0, U".,?!") || is_python_space(c0)
+                                       : is_python_space(c0);
+        if (!starter || i + 1 >= n || ((category(t[i + 1]) & kBadness) == 0 && !is_python_space(t[i + 1])))
+            return false;
+    }
 
     if (is(0, kC1)) return true;
     if (is(0, kBad | kMany) && is(1, kBad)) return true;
@@ -330,40 +404,11 @@ bool bad_at(std::u32string_view t, std::size_t i) {
 // ---------------------------------------------------------------------------------------------
 // chardata.UTF8_CLUES and UTF8_DETECTOR_RE: runs of characters that look like UTF-8 bytes.
 
-constexpr std::u32string_view kFirstOf2 =
-    U"\u00C2\u00C3\u00C4\u00C5\u00C6\u00C7\u00C8\u00C9\u00CA\u00CB\u00CC\u00CD\u00CE\u00CF\u00D0\u00D1"
-    U"\u00D2\u00D3\u00D4\u00D5\u00D6\u00D7\u00D8\u00D9\u00DA\u00DB\u00DC\u00DD\u00DE\u00DF\u0102\u0106"
-    U"\u010C\u010E\u0110\u0118\u011A\u011E\u0130\u0139\u0143\u0147\u0150\u0158\u015E\u0162\u016E\u0170"
-    U"\u0392\u0393\u0394\u0395\u0396\u0397\u0398\u0399\u039A\u039B\u039C\u039D\u039E\u039F\u03A0\u03A1"
-    U"\u03A3\u03A4\u03A5\u03A6\u03A7\u03A8\u03A9\u03AA\u03AB\u03AC\u03AD\u03AE\u03AF\u0412\u0413\u0414"
-    U"\u0415\u0416\u0417\u0418\u0419\u041A\u041B\u041C\u041D\u041E\u041F\u0420\u0421\u0422\u0423\u0424"
-    U"\u0425\u0426\u0427\u0428\u0429\u042A\u042B\u042C\u042D\u042E\u042F";
-constexpr std::u32string_view kFirstOf3 =
-    U"\u00E0\u00E1\u00E2\u00E3\u00E4\u00E5\u00E6\u00E7\u00E8\u00E9\u00EA\u00EB\u00EC\u00ED\u00EE\u00EF"
-    U"\u0103\u0107\u010D\u010F\u0119\u011B\u013A\u0155\u03B0\u03B1\u03B2\u03B3\u03B4\u03B5\u03B6\u03B7"
-    U"\u03B8\u03B9\u03BA\u03BB\u03BC\u03BD\u03BE\u03BF\u0430\u0431\u0432\u0433\u0434\u0435\u0436\u0437"
-    U"\u0438\u0439\u043A\u043B\u043C\u043D\u043E\u043F";
-constexpr std::u32string_view kFirstOf4 = U"\u00F0\u00F3\u0111\u011F\u03C0\u03C3\u0440\u0443";
-// Letters that decode to bytes 80..BF in some Latin-1-like encoding (besides U+0080..U+00BF).
-constexpr std::u32string_view kContinuationLetters =
-    U"\u0104\u0105\u013D\u013E\u0141\u0142\u0152\u0153\u015A\u015B\u015E\u015F\u0160\u0161\u0164\u0165"
-    U"\u0178\u0179\u017A\u017B\u017C\u017D\u017E\u0192\u02C6\u02C7\u02D8\u02DB\u02DC\u02DD\u0384\u0385"
-    U"\u0386\u0388\u0389\u038A\u038C\u038E\u038F\u0401\u0402\u0403\u0404\u0405\u0406\u0407\u0408\u0409"
-    U"\u040A\u040B\u040C\u040E\u040F\u0451\u0452\u0453\u0454\u0455\u0456\u0457\u0458\u0459\u045A\u045B"
-    U"\u045C\u045E\u045F\u0490\u0491";
-// Punctuation that decodes to bytes 80..BF; the strict set leaves out dashes, quotes, ellipses
-// and the space (which may stand for U+A0).
-constexpr std::u32string_view kContinuationPunct =
-    U"\u2013\u2014\u2015\u2018\u2019\u201A\u201C\u201D\u201E\u2020\u2021\u2022\u2026\u2030\u2039\u203A"
-    U"\u20AC\u2116\u2122 ";
-constexpr std::u32string_view kContinuationStrictPunct =
-    U"\u2020\u2021\u2022\u2030\u2039\u203A\u20AC\u2116\u2122";
-
 bool is_continuation(char32_t c) {
-    return (c >= 0x80 && c <= 0xBF) || one_of(c, kContinuationLetters) || one_of(c, kContinuationPunct);
+    return c == U' ' || (category(c) & kContinuationClue) != 0;
 }
 bool is_continuation_strict(char32_t c) {
-    return (c >= 0x80 && c <= 0xBF) || one_of(c, kContinuationLetters) || one_of(c, kContinuationStrictPunct);
+    return (category(c) & kContinuationStrictClue) != 0;
 }
 
 // Length of UTF8_DETECTOR_RE's match at i (0 = none). The three branches start with disjoint
@@ -372,13 +417,11 @@ std::size_t utf8_detector_match(std::u32string_view t, std::size_t i) {
     if (i > 0 && is_continuation_strict(t[i - 1])) return 0;
     std::size_t p = i;
     while (p < t.size()) {
-        std::size_t need = 0;
-        if (one_of(t[p], kFirstOf2))
-            need = 1;
-        else if (one_of(t[p], kFirstOf3))
-            need = 2;
-        else if (one_of(t[p], kFirstOf4))
-            need = 3;
+        const std::uint32_t cat = category(t[p]);
+        const std::size_t need  = (cat & kFirstOf2Clue)   ? 1
+                                  : (cat & kFirstOf3Clue) ? 2
+                                  : (cat & kFirstOf4Clue) ? 3
+                                                          : 0;
         if (need == 0) break;
         bool ok = true;
         for (std::size_t k = 1; ok && k <= need; ++k) ok = p + k < t.size() && is_continuation(t[p + k]);

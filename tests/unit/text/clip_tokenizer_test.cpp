@@ -4,6 +4,7 @@
 #include <zlib.h>
 
 #include <fstream>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -99,6 +100,42 @@ TEST(ClipTokenizer, TokenizeWrapsEncode) {
     wrapped.insert(wrapped.end(), body.begin(), body.end());
     wrapped.push_back(49407);
     EXPECT_EQ(tokenizer().tokenize("a person walks forward"), wrapped);
+}
+
+TEST(ClipTokenizer, HeapMergeEqualsSimpleTokenizersLoop) {
+    // Long words take the O(n log n) merge; it must give the reference loop's ids exactly.
+    std::mt19937 rng(7);
+    const std::vector<std::string> alphabets = {"abcdefghijklmnopqrstuvwxyz", "aaaab", "ab",
+                                                "\xe4\xb8\x80\xe4\xba\xba\xe8\xb5\xb0\xe5\x90\x91"};
+    for (int round = 0; round < 200; ++round) {
+        const std::string& alphabet = alphabets[static_cast<std::size_t>(round) % alphabets.size()];
+        const bool cjk              = alphabet.size() == 12;
+        std::string word;
+        const int length = 32 + static_cast<int>(rng() % 400);
+        for (int i = 0; i < length; ++i) {
+            if (cjk) {
+                word += alphabet.substr(3 * (rng() % 4), 3);
+            } else {
+                word += alphabet[rng() % alphabet.size()];
+            }
+        }
+        ASSERT_EQ(tokenizer().encode_word(word), tokenizer().encode_word(word, true)) << word;
+    }
+    const std::string walks = "walkwalkwalkwalkwalkwalkwalkwalkwalkwalkwalkwalk";
+    EXPECT_EQ(tokenizer().encode_word(walks), tokenizer().encode_word(walks, true));
+}
+
+TEST(ClipTokenizer, RefusesCaptionsOverTheLimit) {
+    const std::string at_limit(ClipTokenizer::kMaxTextBytes, 'a');
+    EXPECT_EQ(tokenizer().tokenize(at_limit).size(), 77u);
+    try {
+        tokenizer().tokenize(at_limit + "a");
+        FAIL() << "no error for a caption over the limit";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::BadInput);
+        EXPECT_NE(std::string(e.what()).find("text: the caption is 1048577 bytes"), std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(ClipTokenizer, InvalidUtf8NeverThrows) {
