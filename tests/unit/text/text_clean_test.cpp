@@ -2,6 +2,10 @@
 // are the outputs of the Python functions (examples from ftfy's and CPython's documentation).
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "text/clip_text_clean.h"
 #include "text/ftfy_fix.h"
 #include "text/html_unescape.h"
@@ -110,6 +114,167 @@ TEST(Ftfy, FixText) {
     EXPECT_EQ(fix("a\x01\x7f"
                   "b\xef\xbf\xbc"),
               "ab");
+}
+
+TEST(Ftfy, CasesFromFtfysOwnTestSuite) {
+    // Inputs and fix_text outputs from python-ftfy's tests/test-cases/{synthetic,in-the-wild,
+    // negative}.json (the cases ftfy 6.3.1 passes): UTF-8 read as Latin-1, Windows-1250/1251/1252,
+    // MacRoman and cp437, one to three layers deep, CESU-8 emoji, lost bytes, mixed encodings,
+    // the a-grave rules, and text that only looks like mojibake and must stay as it is.
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"voilÃ le travail", "voilà le travail"},
+        {"×‘×”×•×“×˘×”", "בהודעה"},
+        {"×"
+         "\xc2\x90"
+         "×"
+         "\xc2\x91"
+         "×"
+         "\xc2\x91"
+         "×"
+         "\xc2\x90",
+         "אבבא"},
+        {"Ø±Ø³Ø§Ù„Ø©", "رسالة"},
+        {"I'm not such a fan of Charlotte Brontë…”", "I'm not such a fan of Charlotte Brontë…\""},
+        {"Here's a control character: "
+         "\x1a",
+         "Here's a control character: "},
+        {"!YO SÉ¡", "!YO SÉ¡"},
+        {"â"
+         "\xc2\x80"
+         "\xc2\x9c"
+         "mismatched quotes"
+         "\xc2\x85"
+         "\xc2\x94",
+         "\"mismatched quotes…\""},
+        {"â€œmismatched quotesâ€¦”", "\"mismatched quotes…\""},
+        {"â€œlossy decodingâ€\ufffd", "\"lossy decoding\ufffd"},
+        {"aoÃ»t", "août"},
+        {"There are a lot of Ã’s in mojibake text", "There are a lot of Ã's in mojibake text"},
+        {"He's Justinâ"
+         "\xc2\x9d"
+         "¤",
+         "He's Justin❤"},
+        {"âœ” No problems", "✔ No problems"},
+        {"РґРѕСЂРѕРіРµ Р"
+         "\xc2\x98"
+         "Р·-РїРѕРґ #С„СѓС‚Р±РѕР»",
+         "дороге Из-под #футбол"},
+        {"Hi guys í\u00a0½í¸"
+         "\xc2\x8d",
+         "Hi guys 😍"},
+        {"hihi RT username: â"
+         "\xc2\x98"
+         "ºí\u00a0½í¸"
+         "\xc2\x98",
+         "hihi RT username: ☺😘"},
+        {"Ä°stanbul", "İstanbul"},
+        {"Р С—РЎР‚Р С‘РЎРЏРЎвЂљР Р…Р С•РЎРѓРЎвЂљР С‘. РІСњВ¤", "приятности. ❤"},
+        {"Iggy Pop (nÃƒÂ© Jim Osterberg)", "Iggy Pop (né Jim Osterberg)"},
+        {"Direzione Pd, ok â"
+         "\xc2\x80"
+         "\xc2\x9c"
+         "senza modifiche"
+         "\xc2\x94"
+         " all'Italicum.",
+         "Direzione Pd, ok \"senza modifiche\" all'Italicum."},
+        {"selamat berpuasa sob (Ã\u00a0Â¸â€¡'ÃŒâ‚¬Ã¢Å’Â£'ÃŒÂ"
+         "\xc2\x81"
+         ")Ã\u00a0Â¸â€¡",
+         "selamat berpuasa sob (ง'\u0300⌣'\u0301)ง"},
+        {"The Mona Lisa doesnÃƒÂ¢Ã¢â€šÂ¬Ã¢â€žÂ¢t have eyebrows.", "The Mona Lisa doesn't have eyebrows."},
+        {"#╨┐╤Ç╨░╨▓╨╕╨╗╤î╨╜╨╛╨╡╨┐╨╕╤é╨░╨╜╨╕╨╡", "#правильноепитание"},
+        {"Humanized HLA-DR4.RagKO.IL2RÎ³cKO.NOD (DRAG) mice sustain the complex vertebrate life cycle of "
+         "Plasmodium falciparum malaria.",
+         "Humanized HLA-DR4.RagKO.IL2RγcKO.NOD (DRAG) mice sustain the complex vertebrate life cycle of "
+         "Plasmodium falciparum malaria."},
+        {"It was namedÂ â€žscarsÂ´ stonesâ€ś after the rock-climbers who got hurt while climbing on it.",
+         "It was named\u00a0\"scars´ stones\" after the rock-climbers who got hurt while climbing on it."},
+        {"Ã€ tous mes frÃ¨res et soeurs dans la syriennetÃ© comme dans l’humanitÃ©, sans discrimination "
+         "aucune, je vous souhaite bonne fÃªte Ø¹ÙŠØ¯ Ø³Ø¹ÙŠØ¯.Que la paix, la libertÃ©, l’Ã©galitÃ©, la "
+         "fraternitÃ© et la dignitÃ© soient avec vous.Pardonnez ce ton un peu ecclÃ©siastique.",
+         "À tous mes frères et soeurs dans la syrienneté comme dans l'humanité, sans discrimination aucune, "
+         "je vous souhaite bonne fête عيد سعيد.Que la paix, la liberté, l'égalité, la fraternité et la "
+         "dignité soient avec vous.Pardonnez ce ton un peu ecclésiastique."},
+        {"NapĂ\u00adĹˇte nĂˇm !", "Napíšte nám !"},
+        {"a bigger-than-expected Г‚ВЈ5.8bn rights issue to satisfy the new banking regulator",
+         "a bigger-than-expected £5.8bn rights issue to satisfy the new banking regulator"},
+        {"hotel $49 $Ì¶6Ì¶3Ì¶ updated 2018", "hotel $49 $\u03366\u03363\u0336 updated 2018"},
+        {"Ã¢â€"
+         "\xc2\x9d"
+         "â€™(Ã¢Å’Â£Ã‹â€ºÃ¢Å’Â£)Ã¢â€"
+         "\xc2\x9d"
+         "Å½",
+         "┒(⌣˛⌣)┎"},
+        {"Ã¢â€\ufffdâ€™(Ã¢Å’Â£Ã‹â€ºÃ¢Å’Â£)Ã¢â€\ufffdÅ½", "\ufffd(⌣˛⌣)\ufffd"},
+        {"The ICR has been upgraded to â€œbb+â€? from â€œbbâ€?",
+         "The ICR has been upgraded to \"bb+\ufffd from \"bb\ufffd"},
+        {"I just figured out how to tweet emojis! â"
+         "\xc2\x9a"
+         "½í\u00a0½í¸"
+         "\xc2\x80"
+         "í\u00a0½í¸"
+         "\xc2\x81"
+         "í\u00a0½í¸"
+         "\xc2\x82"
+         "í\u00a0½í¸"
+         "\xc2\x86"
+         "í\u00a0½í¸"
+         "\xc2\x8e"
+         "í\u00a0½í¸"
+         "\xc2\x8e"
+         "í\u00a0½í¸"
+         "\xc2\x8e"
+         "í\u00a0½í¸"
+         "\xc2\x8e",
+         "I just figured out how to tweet emojis! ⚽😀😁😂😆😎😎😎😎"},
+        {"Campeonatos > III DivisÃ£o - SÃ©rie F > Jornadas Classificação",
+         "Campeonatos > III Divisão - Série F > Jornadas Classificação"},
+        {"izum „bootstrap load“ koji je korišteǌem polisilicijskog sloja proizveo dovoǉno dobre kondenzatore "
+         "na čipu",
+         "izum \"bootstrap load\" koji je korištenjem polisilicijskog sloja proizveo dovoljno dobre "
+         "kondenzatore na čipu"},
+        {"wei√ü", "weiß"},
+        {"ART TRIP Ã\u00a0 l'office de tourisme", "ART TRIP à l'office de tourisme"},
+        {"This is signiп¬Ѓcantly lower than the respective share",
+         "This is significantly lower than the respective share"},
+        {"Ã perturber la rÃ©flexion des thÃ©ologiens jusqu'Ã nos jours",
+         "à perturber la réflexion des théologiens jusqu'à nos jours"},
+        {"com especial atenÃ§Ã£o Ã s crianÃ§as", "com especial atenção às crianças"},
+        {"La rГ©gion de Dnepropetrovsk se trouve Г lвЂ™ouest de lвЂ™Ukraine",
+         "La région de Dnepropetrovsk se trouve à l'ouest de l'Ukraine"},
+        {"eliminado o antÃ\u00adgeno e mantidos os nÃ\u00adveis de anticorpos, surgem as condiÃ§Ãµes "
+         "necessÃ¡rias ao estabelecimento do granuloma, semelhante Ã quele observado nas lesÃµes por "
+         "imunocomplexo em excesso de anticorpos",
+         "eliminado o antígeno e mantidos os níveis de anticorpos, surgem as condições necessárias ao "
+         "estabelecimento do granuloma, semelhante àquele observado nas lesões por imunocomplexo em excesso "
+         "de anticorpos"},
+        {"CÃ\u00a0nan nan GÃ\u00a0idheal", "Cànan nan Gàidheal"},
+        {"S&P Confirms UkrsotsbankвЂ™s вЂњB-вЂњ Rating", "S&P Confirms Ukrsotsbank's \"B-\" Rating"},
+        {"10Î&frac14;s", "10μs"},
+        {"Merci de t‚Äö√†√∂¬¨¬©l‚Äö√†√∂¬¨¬©charger le plug-in Flash Player 8",
+         "Merci de télécharger le plug-in Flash Player 8"},
+        {"Engkau masih yg terindah, indah di dalam hatikuâ™«~",
+         "Engkau masih yg terindah, indah di dalam hatiku♫~"},
+        {"Ningboï¼ŒChina", "Ningbo,China"},
+        {"Bremer/Mccoy – DrÃ¥ber", "Bremer/Mccoy – DrÃ¥ber"},
+        {"4288×…", "4288×…"},
+        {"``toda produzida pronta pra assa aí´´", "``toda produzida pronta pra assa aí´´"},
+        {"Join ZZAJÉ’s Official Fan List and receive news, events, and more!",
+         "Join ZZAJÉ's Official Fan List and receive news, events, and more!"},
+        {"L’épisode 8 est trop fou ouahh", "L'épisode 8 est trop fou ouahh"},
+        {"OK??:(   `¬´    ):", "OK??:(   `¬´    ):"},
+        {"∆°", "∆°"},
+        {"SELKÄ\u00a0EDELLÄ\u00a0MAAHAN via @YouTube", "SELKÄ\u00a0EDELLÄ\u00a0MAAHAN via @YouTube"},
+        {"Offering 5×£35 pin ups", "Offering 5×£35 pin ups"},
+        {"C'est vrai que nous n'en avons pas encore beaucoup parlé"
+         "\xc2\x85"
+         " Tu sais, ça fait de nombreuses années",
+         "C'est vrai que nous n'en avons pas encore beaucoup parlé… Tu sais, ça fait de nombreuses années"},
+        {"C O N C L U S Ã O", "C O N C L U S Ã O"},
+        {"(-1/2)! = √π", "(-1/2)! = √π"},
+        {"├┤a┼┐a┼┐a┼┐a┼┐a", "├┤a┼┐a┼┐a┼┐a┼┐a"},
+    };
+    for (const auto& [original, fixed] : cases) EXPECT_EQ(fix(original), fixed) << original;
 }
 
 TEST(ClipClean, CollapsesWhitespaceAndLowers) {
