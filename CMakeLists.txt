@@ -40,6 +40,7 @@ add_subdirectory(src/io)
 add_subdirectory(src/data)
 add_subdirectory(src/phase)
 add_subdirectory(src/text)
+add_subdirectory(src/diffusion)
 add_subdirectory(apps/phasefusion)
 
 if(PF_BUILD_TESTS)

@@ -13,3 +13,11 @@ if(PF_WITH_TORCH)
     pf_use_torch(bench_pae)
     pf_set_warnings(bench_pae)
 endif()
+
+if(PF_WITH_TORCH)
+    # Diffusion sampling latency, paper and CPU configurations; prints one JSON object per case.
+    add_executable(bench_diffusion diffusion_bench.cpp)
+    target_link_libraries(bench_diffusion PRIVATE pf_diffusion pf_core)
+    pf_use_torch(bench_diffusion)
+    pf_set_warnings(bench_diffusion)
+endif()

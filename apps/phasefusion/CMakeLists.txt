@@ -28,6 +28,9 @@ if(PF_WITH_TORCH)
     target_sources(phasefusion PRIVATE cmd_ablate_pae.cpp cmd_recon.cpp cmd_segments.cpp cmd_train_pae.cpp)
     target_link_libraries(phasefusion PRIVATE pf_phase)
     target_compile_definitions(phasefusion PRIVATE PF_HAVE_TORCH=1)
+    # The diffusion commands (paper 3.3, 3.4).
+    target_sources(phasefusion PRIVATE cmd_eval_diffusion.cpp cmd_sample.cpp cmd_train_diffusion.cpp)
+    target_link_libraries(phasefusion PRIVATE pf_diffusion)
 endif()
 pf_set_warnings(phasefusion)
 # README's commands run build/phasefusion: keep the binary at the top of the build folder.

@@ -13,6 +13,9 @@ RunFn setup_train_pae(CLI::App& app);
 RunFn setup_recon(CLI::App& app);
 RunFn setup_ablate_pae(CLI::App& app);
 RunFn setup_segments(CLI::App& app);
+RunFn setup_train_diffusion(CLI::App& app);
+RunFn setup_sample(CLI::App& app);
+RunFn setup_eval_diffusion(CLI::App& app);
 #endif
 
 const std::vector<CommandSpec>& all_commands() {
@@ -28,6 +31,12 @@ const std::vector<CommandSpec>& all_commands() {
         {"recon", "Reconstruction error (MPJPE, feature MSE) of a trained PAE on a split", setup_recon},
         {"ablate-pae", "Train the table-2 PAE variants under one budget and print the table",
          setup_ablate_pae},
+        {"train-diffusion", "Train the text-conditioned phase-parameter diffusion model (paper 3.3)",
+         setup_train_diffusion},
+        {"sample", "Text (and a start pose) -> motion features with the trained diffusion model (paper 3.4)",
+         setup_sample},
+        {"eval-diffusion", "Text-motion agreement of a diffusion model on a labelled split, per guidance scale",
+         setup_eval_diffusion},
 #endif
         {"features", "Joint positions npy [T, J, 3] -> HumanML3D features npy [T-1, 263|251]",
          setup_features},

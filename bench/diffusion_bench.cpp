@@ -1,0 +1,104 @@
+// Sampling latency of the phase-parameter diffusion model (text encoding + all denoising steps,
+// not the PAE decode) for the paper configuration (8 layers, 512-d, ff 1024) and the CPU one
+// (4 layers, 256-d, ff 512), 128 phases, seeded random weights: batch 1 and 32, 50 DDIM and 1000
+// DDPM steps, guidance with the two passes batched into one forward or run separately.
+// Prints one JSON object per case (median and p90 over the repetitions).
+// Usage: bench_diffusion [--threads N] [--quick] (quick: DDPM at batch 1 only, fewer repetitions)
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/runtime.h"
+#include "diffusion/diffusion_model.h"
+#include "text/word_vocabulary.h"
+
+namespace {
+
+using namespace phasefusion::diffusion;
+
+struct Timing {
+    double median_ms = 0, p90_ms = 0;
+    int n = 0;
+};
+
+template <typename Fn>
+Timing time_it(Fn&& fn, int reps) {
+    fn();  // warm-up
+    std::vector<double> ms;
+    for (int i = 0; i < reps; ++i) {
+        auto t0 = std::chrono::steady_clock::now();
+        fn();
+        ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(ms.begin(), ms.end());
+    return {ms[ms.size() / 2], ms[std::min(ms.size() - 1, (ms.size() * 9) / 10)], reps};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    phasefusion::ensure_runtime_environment(argc, argv);
+    int threads = 2;
+    bool quick  = false;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
+        if (!std::strcmp(argv[i], "--quick")) quick = true;
+    }
+    torch::set_num_threads(threads);
+    torch::manual_seed(0);
+    const int M = 128, D = 263;
+    auto vocab = phasefusion::text::WordVocabulary::from_captions(
+                     {"a person walks forward", "someone raises both hands", "a man jumps in place"})
+                     .serialize();
+    struct Config {
+        const char* name;
+        DiffusionConfig config;
+    };
+    for (const auto& [name, config] :
+         {Config{"cpu", DiffusionConfig{}}, Config{"paper", DiffusionConfig::paper()}}) {
+        DiffusionModel m = make_diffusion_model(config, M, D, vocab);
+        m.net->eval();
+        long long n_params = 0;
+        for (const auto& p : m.net->parameters()) n_params += p.numel();
+        for (int batch : {1, 32}) {
+            std::vector<std::string> captions(batch, "a person walks forward");
+            auto poses = torch::zeros({batch, D});
+            for (auto kind : {SamplerKind::DDIM, SamplerKind::DDPM}) {
+                if (quick && kind == SamplerKind::DDPM && batch > 1) continue;
+                for (auto mode : {GuidanceMode::Batched, GuidanceMode::Separate}) {
+                    SamplerOptions o;
+                    o.kind           = kind;
+                    o.steps          = 50;
+                    o.seed           = 1;
+                    o.guidance.mode  = mode;
+                    const int reps   = kind == SamplerKind::DDPM ? (quick ? 1 : 3) : (quick ? 3 : 7);
+                    Timing t         = time_it([&] { m.sample_phase_params(captions, poses, o); }, reps);
+                    const int steps  = kind == SamplerKind::DDPM ? config.diffusion_steps : o.steps;
+                    nlohmann::json j = {
+                        {"name", std::string("diffusion_sample_") + name},
+                        {"config", name},
+                        {"parameters", n_params},
+                        {"sampler", kind == SamplerKind::DDPM ? "ddpm" : "ddim"},
+                        {"steps", steps},
+                        {"batch", batch},
+                        {"guidance", mode == GuidanceMode::Batched ? "batched" : "separate"},
+                        {"threads", threads},
+                        {"n", t.n},
+                        {"median_ms", t.median_ms},
+                        {"p90_ms", t.p90_ms},
+                        {"ms_per_step", t.median_ms / steps},
+                        {"samples_per_s", 1000.0 * batch / t.median_ms},
+                    };
+                    std::cout << j.dump() << std::endl;
+                }
+            }
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,168 @@
+#include "diffusion/diffusion_model.h"
+
+#include <torch/torch.h>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "io/bundle_file.h"
+#include "phase/pae_model_file.h"
+#include "text/builtin_text_encoder.h"
+
+namespace phasefusion::diffusion {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+DiffusionNetImpl::DiffusionNetImpl(Denoiser d, std::shared_ptr<text::TextEncoderImpl> t)
+    : denoiser(register_module("denoiser", std::move(d))), text_encoder(std::move(t)) {
+    if (text_encoder->trainable()) register_module("text", text_encoder);
+}
+
+namespace {
+
+std::shared_ptr<text::TextEncoderImpl> make_text_encoder(const DiffusionConfig& c,
+                                                         const std::string& vocabulary,
+                                                         const std::string& source) {
+    PF_EXPECT_INPUT(
+        c.text_encoder == "builtin", (Where{source, 0, "config.text_encoder"}),
+        "the CLIP text encoder is not wired into the diffusion model yet; use --text-encoder builtin");
+    text::BuiltinTextConfig tc;
+    tc.dim        = c.text_dim;
+    tc.n_layers   = c.text_layers;
+    tc.n_heads    = c.text_heads;
+    tc.ff_dim     = c.text_ff_dim;
+    tc.max_tokens = c.text_max_tokens;
+    tc.dropout    = c.dropout;
+    return std::make_shared<text::BuiltinTextEncoderImpl>(text::WordVocabulary::parse(vocabulary, source),
+                                                          tc);
+}
+
+}  // namespace
+
+DiffusionModel make_diffusion_model(const DiffusionConfig& c, int n_phases, int pose_dim,
+                                    const std::string& vocabulary) {
+    c.validate();
+    DiffusionModel m;
+    m.config     = c;
+    m.n_phases   = n_phases;
+    m.pose_dim   = pose_dim;
+    m.vocabulary = vocabulary;
+    auto text    = make_text_encoder(c, vocabulary, "vocabulary");
+    m.net        = DiffusionNet(Denoiser(c, n_phases, text->dim(), pose_dim), text);
+    m.stats      = {torch::zeros({3, n_phases}), torch::ones({3, n_phases})};
+    m.motion_mean.assign(pose_dim, 0.f);
+    m.motion_std.assign(pose_dim, 1.f);
+    return m;
+}
+
+torch::Tensor DiffusionModel::normalize_pose(const torch::Tensor& raw) const {
+    PF_CHECK(raw.dim() == 2 && raw.size(1) == pose_dim, "pose must be [B, {}]", pose_dim);
+    auto mean = torch::tensor(motion_mean), std = torch::tensor(motion_std);
+    return (raw.to(torch::kFloat) - mean) / std;
+}
+
+X0Predictor DiffusionModel::predictor() const {
+    auto d = net.ptr()->denoiser;
+    return [d](const torch::Tensor& x, const torch::Tensor& n, const Condition& c) mutable {
+        torch::NoGradGuard no_grad;
+        return d->forward(x, n, c);
+    };
+}
+
+torch::Tensor DiffusionModel::sample_phase_params(const std::vector<std::string>& captions,
+                                                  const torch::Tensor& start_pose,
+                                                  const SamplerOptions& o) const {
+    torch::NoGradGuard no_grad;
+    auto& net_ = *net.ptr();
+    net_.eval();
+    const auto B = static_cast<int64_t>(captions.size());
+    Condition cond;
+    cond.text      = net_.text_encoder->encode(captions);  // [B, C]
+    cond.keep_text = torch::ones({B}, torch::kBool);
+    if (start_pose.defined()) {
+        PF_CHECK(start_pose.dim() == 2 && start_pose.size(0) == B && start_pose.size(1) == pose_dim,
+                 "start pose must be [B, {}]", pose_dim);
+        cond.pose      = start_pose.to(torch::kFloat);
+        cond.keep_pose = torch::ones({B}, torch::kBool);
+    } else {
+        cond.pose      = torch::zeros({B, pose_dim});
+        cond.keep_pose = torch::zeros({B}, torch::kBool);
+    }
+    auto zn = sample(schedule(), predictor(), cond, {B, 3, n_phases}, o);  // [B, 3, M] normalised Z
+    return from_cartesian(stats.denormalize(zn));
+}
+
+void write_diffusion_model(const fs::path& path, const DiffusionModel& m,
+                           const std::vector<std::pair<std::string, torch::Tensor>>& extra) {
+    io::BundleWriter w;
+    json j = {{"kind", "diffusion"},
+              {"config", json::parse(m.config.to_json())},
+              {"n_phases", m.n_phases},
+              {"pose_dim", m.pose_dim},
+              {"period_frames", m.period_frames},
+              {"training", json::parse(m.training_json)}};
+    w.set_json(j.dump());
+    phase::add_tensor(w, "stats.latent_mean", m.stats.mean);
+    phase::add_tensor(w, "stats.latent_std", m.stats.std);
+    w.add_f32("stats.motion_mean", {m.pose_dim}, m.motion_mean);
+    w.add_f32("stats.motion_std", {m.pose_dim}, m.motion_std);
+    w.add_bytes("text.vocabulary", m.vocabulary);
+    for (const auto& p : m.net->named_parameters()) phase::add_tensor(w, p.key(), p.value());
+    for (const auto& p : m.net->named_buffers()) phase::add_tensor(w, p.key(), p.value());
+    for (const auto& [name, t] : extra) phase::add_tensor(w, name, t);
+    w.write(path);
+}
+
+namespace {
+
+fs::path bundle_path(const fs::path& model) {
+    fs::path path = fs::is_directory(model) ? model / kDiffusionModelFile : model;
+    PF_EXPECT_INPUT(fs::exists(path), (Where{path.string(), 0, ""}),
+                    "no diffusion model here; run 'phasefusion train-diffusion' first");
+    return path;
+}
+
+void copy_weights(const io::BundleReader& r, DiffusionModel& m) {
+    for (auto& p : m.net->named_parameters()) phase::load_tensor(r, p.key(), p.value());
+    for (auto& p : m.net->named_buffers()) phase::load_tensor(r, p.key(), p.value());
+}
+
+}  // namespace
+
+DiffusionModel load_diffusion_model(const fs::path& model) {
+    fs::path path      = bundle_path(model);
+    io::BundleReader r = io::BundleReader::open(path);
+    json j;
+    try {
+        j = json::parse(r.json());
+    } catch (const json::exception& e) {
+        PF_FAIL_INPUT((Where{path.string(), 0, "header"}), "bad JSON document: {}", e.what());
+    }
+    PF_EXPECT_INPUT(j.value("kind", "") == "diffusion", (Where{path.string(), 0, "kind"}),
+                    "not a diffusion model file");
+    auto config = DiffusionConfig::from_json(j.at("config").dump(), path.string());
+    PF_EXPECT_INPUT(j.contains("n_phases") && j["n_phases"].is_number_integer() && j.contains("pose_dim") &&
+                        j["pose_dim"].is_number_integer(),
+                    (Where{path.string(), 0, "n_phases"}), "missing n_phases/pose_dim");
+    const int M = j["n_phases"].get<int>(), D = j["pose_dim"].get<int>();
+    PF_EXPECT_INPUT(M >= 1 && M <= 4096 && D >= 1 && D <= 4096, (Where{path.string(), 0, "n_phases"}),
+                    "n_phases {} or pose_dim {} out of range", M, D);
+    DiffusionModel m = make_diffusion_model(config, M, D, r.bytes("text.vocabulary"));
+    m.period_frames  = j.value("period_frames", 0.0);
+    m.training_json  = j.value("training", json::object()).dump();
+    m.stats.mean     = torch::zeros({3, M});
+    m.stats.std      = torch::ones({3, M});
+    phase::load_tensor(r, "stats.latent_mean", m.stats.mean);
+    phase::load_tensor(r, "stats.latent_std", m.stats.std);
+    m.motion_mean = r.f32("stats.motion_mean", {D});
+    m.motion_std  = r.f32("stats.motion_std", {D});
+    copy_weights(r, m);
+    m.net->eval();
+    return m;
+}
+
+void load_diffusion_weights(const fs::path& path, DiffusionModel& m) {
+    copy_weights(io::BundleReader::open(path), m);
+}
+
+}  // namespace phasefusion::diffusion

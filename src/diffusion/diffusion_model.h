@@ -1,0 +1,74 @@
+#pragma once
+
+#include <torch/nn/module.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "diffusion/denoiser.h"
+#include "diffusion/diffusion_config.h"
+#include "diffusion/noise_schedule.h"
+#include "diffusion/phase_latent.h"
+#include "diffusion/samplers.h"
+#include "text/text_encoder.h"
+
+namespace phasefusion::diffusion {
+
+// MODEL_DIR/diffusion.pfb: one bundle with {"kind": "diffusion", "config", "n_phases", "pose_dim",
+// "period_frames", "training"} as JSON and the entries
+//   stats.latent_mean / stats.latent_std  [3, M]  Z statistics of the training set (phase_latent.h)
+//   stats.motion_mean / stats.motion_std  [D]     the PAE's feature statistics (pose normalisation)
+//   text.vocabulary                       U8      the built-in encoder's words, one a line
+//   denoiser.*                                    the denoiser's parameters
+//   text.*                                        the built-in text encoder's parameters
+// and, in checkpoints, optimizer.<i>.exp_avg / exp_avg_sq. The PAE stays in MODEL_DIR/pae.pfb.
+constexpr const char* kDiffusionModelFile = "diffusion.pfb";
+
+// The trainable network: denoiser plus (when trainable) the text encoder, one module so that
+// parameters() and the checkpoint cover both in a fixed order.
+class DiffusionNetImpl : public torch::nn::Module {
+  public:
+    DiffusionNetImpl(Denoiser denoiser, std::shared_ptr<text::TextEncoderImpl> text_encoder);
+    Denoiser denoiser;
+    std::shared_ptr<text::TextEncoderImpl> text_encoder;
+};
+TORCH_MODULE(DiffusionNet);
+
+struct DiffusionModel {
+    DiffusionConfig config;
+    int n_phases = 0, pose_dim = 0;
+    double period_frames = 0;  // mean te - ts of the training segments: the default loop period
+    LatentStats stats;
+    std::vector<float> motion_mean, motion_std;  // [D]
+    std::string vocabulary;                      // builtin: serialized WordVocabulary
+    DiffusionNet net{nullptr};
+    std::string training_json = "{}";
+
+    NoiseSchedule schedule() const { return {config.schedule, config.diffusion_steps}; }
+    // Normalised pose [B, D] from raw 263-d features [B, D].
+    torch::Tensor normalize_pose(const torch::Tensor& raw) const;
+    // The eval-mode network as the samplers see it (no grad).
+    X0Predictor predictor() const;
+    // PAE phase parameters X [B, 3, M] (a, p, o) for B captions; start_pose [B, D] normalised, or
+    // undefined for the paper's empty pose.
+    torch::Tensor sample_phase_params(const std::vector<std::string>& captions,
+                                      const torch::Tensor& start_pose, const SamplerOptions& options) const;
+};
+
+// A fresh model with seeded random weights (the trainer, tests, benchmarks). `vocabulary` is the
+// serialized WordVocabulary for the built-in encoder.
+DiffusionModel make_diffusion_model(const DiffusionConfig& config, int n_phases, int pose_dim,
+                                    const std::string& vocabulary);
+
+// A model directory (reads diffusion.pfb) or a bundle file. Errors name the file and entry.
+DiffusionModel load_diffusion_model(const std::filesystem::path& model);
+// Atomic; `extra` tensors (optimiser state) go in beside the weights.
+void write_diffusion_model(const std::filesystem::path& path, const DiffusionModel& model,
+                           const std::vector<std::pair<std::string, torch::Tensor>>& extra = {});
+// Copies a bundle's weights (denoiser.*, text.*) into `model` (resume).
+void load_diffusion_weights(const std::filesystem::path& path, DiffusionModel& model);
+
+}  // namespace phasefusion::diffusion

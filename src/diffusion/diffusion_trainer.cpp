@@ -1,0 +1,310 @@
+#include "diffusion/diffusion_trainer.h"
+
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "core/atomic_file.h"
+#include "core/cancel.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/progress.h"
+#include "core/runtime.h"
+#include "data/dataset_dir.h"
+#include "diffusion/diffusion_data.h"
+#include "diffusion/diffusion_model.h"
+#include "io/bundle_file.h"
+#include "phase/pae_model_file.h"
+#include "phase/phase_codec.h"
+#include "text/word_vocabulary.h"
+
+namespace phasefusion::diffusion {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Everything one training or validation step needs, drawn from one RNG so a step is a pure
+// function of (seed, step).
+struct StepBatch {
+    std::vector<int> samples;
+    std::vector<std::string> captions;
+    torch::Tensor n;                     // [B] int64 diffusion steps
+    torch::Tensor keep_text, keep_pose;  // [B] bool
+    torch::Tensor noise;                 // [B, 3, M]
+};
+
+struct Losses {
+    torch::Tensor total, latent, motion;
+};
+
+class Step {
+  public:
+    Step(DiffusionModel& m, const phase::PhaseCodec& codec, const NoiseSchedule& schedule)
+        : m_(m), codec_(codec), schedule_(schedule) {}
+
+    Losses losses(const DiffusionData& data, const StepBatch& b) const {
+        auto idx    = torch::tensor(std::vector<int64_t>(b.samples.begin(), b.samples.end()), torch::kLong);
+        auto x0     = data.x0().index_select(0, idx);        // [B, 3, M] (a, p, o)
+        auto z0     = m_.stats.normalize(to_cartesian(x0));  // [B, 3, M]
+        auto x_n    = schedule_.q_sample(z0, b.n, b.noise);  // eq. 6
+        Condition c = {m_.net->text_encoder->encode(b.captions), data.poses().index_select(0, idx),
+                       b.keep_text, b.keep_pose};
+        auto pred   = m_.net->denoiser->forward(x_n, b.n, c);  // X^0_hat, normalised Z
+        Losses l;
+        l.latent = (pred - z0).pow(2).mean();
+        l.total  = l.latent;
+        if (m_.config.lambda_motion > 0) {
+            // The motion term decodes both latents over the whole window with the frozen decoder
+            // (k and periodic of the sample's segment), so errors count as much as they move joints.
+            const int64_t R =
+                m_.config.motion_rows > 0
+                    ? std::min<int64_t>(m_.config.motion_rows, static_cast<int64_t>(b.samples.size()))
+                    : static_cast<int64_t>(b.samples.size());
+            std::vector<std::pair<int, int>> items;
+            for (int64_t i = 0; i < R; ++i) items.push_back(data.items()[b.samples[i]]);
+            phase::PAEBatch pb = data.windows().make_batch(items);
+            torch::Tensor target;
+            {
+                torch::NoGradGuard no_grad;
+                target = codec_.decode(x0.slice(0, 0, R), pb.k, pb.periodic);  // [R, T, D]
+            }
+            auto motion =
+                codec_.decode(from_cartesian(m_.stats.denormalize(pred.slice(0, 0, R))), pb.k, pb.periodic);
+            auto mask = pb.mask.unsqueeze(-1);
+            l.motion  = ((motion - target).pow(2) * mask).sum() / (mask.sum() * motion.size(-1) + 1e-8);
+            l.total   = l.total + m_.config.lambda_motion * l.motion;
+        }
+        return l;
+    }
+
+  private:
+    DiffusionModel& m_;
+    const phase::PhaseCodec& codec_;
+    const NoiseSchedule& schedule_;
+};
+
+StepBatch draw_batch(const DiffusionData& data, const DiffusionConfig& c, int batch_size, uint64_t seed,
+                     bool drop_conditions) {
+    std::mt19937_64 rng(seed);
+    StepBatch b;
+    std::uniform_int_distribution<int> pick(0, data.size() - 1), step(0, c.diffusion_steps - 1);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<int64_t> n;
+    std::vector<uint8_t> kt, kp;
+    for (int i = 0; i < batch_size; ++i) {
+        int s = pick(rng);
+        b.samples.push_back(s);
+        const auto& caps = data.captions(s);
+        b.captions.push_back(caps[std::uniform_int_distribution<size_t>(0, caps.size() - 1)(rng)]);
+        n.push_back(step(rng));
+        kt.push_back(!drop_conditions || u(rng) >= c.p_drop_text);
+        kp.push_back(!drop_conditions || u(rng) >= c.p_drop_pose);
+    }
+    b.n         = torch::tensor(n, torch::kLong);
+    b.keep_text = torch::tensor(std::vector<int64_t>(kt.begin(), kt.end())).to(torch::kBool);
+    b.keep_pose = torch::tensor(std::vector<int64_t>(kp.begin(), kp.end())).to(torch::kBool);
+    auto gen    = at::detail::createCPUGenerator(seed ^ 0x9e3779b97f4a7c15ull);
+    b.noise = at::randn({batch_size, 3, data.x0().size(2)}, gen, torch::TensorOptions().dtype(torch::kFloat));
+    return b;
+}
+
+// Validation: a fixed set of (sample, step, noise) drawn once, every sample in order, no drops,
+// eval mode; the same for every call so the curve compares like with like.
+double validate(DiffusionModel& m, const Step& step, const DiffusionData& val, const DiffusionConfig& c) {
+    torch::NoGradGuard no_grad;
+    m.net->eval();
+    double total = 0;
+    int n        = 0;
+    for (int i = 0; i < val.size(); i += c.batch_size) {
+        const int B = std::min(c.batch_size, val.size() - i);
+        StepBatch b = draw_batch(val, c, B, 777000 + static_cast<uint64_t>(i), false);
+        b.samples.clear();
+        b.captions.clear();
+        for (int k = 0; k < B; ++k) {
+            b.samples.push_back(i + k);
+            b.captions.push_back(val.captions(i + k).front());
+        }
+        total += step.losses(val, b).total.item<double>() * B;
+        n += B;
+    }
+    m.net->train();
+    return total / n;
+}
+
+double learning_rate(const DiffusionConfig& c, int step) {
+    if (step < c.warmup_steps) return c.lr_max * (step + 1) / c.warmup_steps;
+    double u = std::min(1.0, static_cast<double>(step) / c.steps);
+    return c.lr_min + 0.5 * (c.lr_max - c.lr_min) * (1 + std::cos(M_PI * u));
+}
+
+std::string adam_key(const torch::Tensor& p) {
+    return c10::guts::to_string(p.unsafeGetTensorImpl());
+}
+
+// Fields that change how long or on how many threads a run goes, not what it computes.
+bool same_training(json a, json b) {
+    for (const char* key : {"time_budget_s", "threads", "validate_every", "checkpoint_every"}) {
+        a.erase(key);
+        b.erase(key);
+    }
+    return a == b;
+}
+
+}  // namespace
+
+DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
+    const DiffusionConfig& c = o.config;
+    c.validate();
+    torch::set_num_threads(c.threads > 0 ? c.threads : runtime_threads());
+    data::DatasetDir dir(o.data_dir);
+    const fs::path pae_path = o.model_dir / phase::kPAEModelFile;
+    PF_EXPECT_INPUT(
+        fs::exists(pae_path), (Where{pae_path.string(), 0, ""}),
+        "no PAE in the model folder; run 'phasefusion train-pae --out {}' or copy a pae.pfb there",
+        o.model_dir.string());
+    phase::PhaseCodec codec = phase::PhaseCodec::load(pae_path);
+    const int M = codec.n_phases(), D = codec.feature_dim();
+
+    log::info("train-diffusion", "encoding the {} and {} splits of {} with the frozen PAE", o.train_split,
+              o.val_split, o.data_dir.string());
+    DiffusionData train(dir, o.train_split, codec, true);
+    DiffusionData val(dir, o.val_split, codec, false);
+    log::info("train-diffusion", "{} train samples ({} windows x pool), {} val samples", train.size(),
+              train.windows().windows().size(), val.size());
+
+    torch::manual_seed(c.seed);
+    auto vocabulary  = text::WordVocabulary::from_captions(train.all_captions(), c.text_min_count);
+    DiffusionModel m = make_diffusion_model(c, M, D, vocabulary.serialize());
+    m.stats          = LatentStats::from_samples(to_cartesian(train.x0()));
+    m.motion_mean    = codec.mean();
+    m.motion_std     = codec.std();
+    m.period_frames  = train.mean_period_frames();
+    NoiseSchedule schedule(c.schedule, c.diffusion_steps);
+    Step step_fn(m, codec, schedule);
+
+    auto params = m.net->parameters();
+    torch::optim::AdamW optimizer(params, torch::optim::AdamWOptions(c.lr_max).weight_decay(0.0));
+
+    DiffusionTrainSummary summary;
+    summary.n_train_samples = train.size();
+    summary.n_val_samples   = val.size();
+    summary.vocabulary_size = vocabulary.size();
+    for (const auto& p : params) summary.n_parameters += p.numel();
+    int step                  = 0;
+    double elapsed_before     = 0;
+    json log_lines            = json::array();
+    const fs::path checkpoint = o.model_dir / kDiffusionCheckpointFile;
+    if (fs::exists(checkpoint) && !o.restart) {
+        io::BundleReader r = io::BundleReader::open(checkpoint);
+        json j             = json::parse(r.json());
+        PF_EXPECT_INPUT(
+            same_training(json::parse(c.to_json()), j["config"]), (Where{checkpoint.string(), 0, "config"}),
+            "the checkpoint was trained with another configuration; pass --restart to start over or "
+            "use the same --config");
+        load_diffusion_weights(checkpoint, m);
+        json t = j["training"];
+        for (size_t i = 0; i < params.size(); ++i) {
+            std::string base = "optimizer." + std::to_string(i);
+            if (!r.has(base + ".exp_avg")) continue;
+            auto st = std::make_unique<torch::optim::AdamWParamState>();
+            st->exp_avg(torch::zeros_like(params[i]));
+            st->exp_avg_sq(torch::zeros_like(params[i]));
+            phase::load_tensor(r, base + ".exp_avg", st->exp_avg());
+            phase::load_tensor(r, base + ".exp_avg_sq", st->exp_avg_sq());
+            st->step(t["step"].get<int64_t>());
+            optimizer.state()[adam_key(params[i])] = std::move(st);
+        }
+        step                 = t["step"].get<int>();
+        elapsed_before       = t["seconds"].get<double>();
+        log_lines            = t.value("log", json::array());
+        summary.resumed_from = step;
+        log::info("train-diffusion", "resuming from step {} ({:.0f} s trained)", step, elapsed_before);
+    }
+
+    const json provenance = {{"data", fs::absolute(o.data_dir).string()},
+                             {"train_split", o.train_split},
+                             {"pae", fs::absolute(pae_path).string()},
+                             {"n_train_samples", train.size()}};
+    auto save             = [&](const fs::path& path, double seconds, bool with_optimizer, double val_loss) {
+        std::vector<std::pair<std::string, torch::Tensor>> opt;
+        if (with_optimizer)
+            for (size_t i = 0; i < params.size(); ++i) {
+                auto it = optimizer.state().find(adam_key(params[i]));
+                if (it == optimizer.state().end()) continue;
+                auto& st = static_cast<torch::optim::AdamWParamState&>(*it->second);
+                opt.emplace_back("optimizer." + std::to_string(i) + ".exp_avg", st.exp_avg());
+                opt.emplace_back("optimizer." + std::to_string(i) + ".exp_avg_sq", st.exp_avg_sq());
+            }
+        json t = provenance;
+        t.update({{"step", step}, {"seconds", seconds}, {"log", log_lines}});
+        if (val_loss >= 0) t["val_loss"] = val_loss;
+        m.training_json = t.dump();
+        write_diffusion_model(path, m, opt);
+    };
+
+    const auto start = std::chrono::steady_clock::now();
+    auto now_s       = [&] {
+        return elapsed_before +
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    ProgressBar bar("train-diffusion", c.steps, "it", o.quiet);
+    bar.advance(step);
+    double ema = 0, ema_latent = 0, ema_motion = 0;
+    m.net->train();
+    while (step < c.steps) {
+        if (c.time_budget_s > 0 && now_s() >= c.time_budget_s) break;
+        throw_if_cancelled();
+        const uint64_t step_seed = static_cast<uint64_t>(c.seed) * 1000003ull + static_cast<uint64_t>(step);
+        torch::manual_seed(step_seed);  // dropout
+        StepBatch b = draw_batch(train, c, c.batch_size, step_seed, true);
+        for (auto& g : optimizer.param_groups())
+            static_cast<torch::optim::AdamWOptions&>(g.options()).lr(learning_rate(c, step));
+        optimizer.zero_grad();
+        Losses l = step_fn.losses(train, b);
+        l.total.backward();
+        torch::nn::utils::clip_grad_norm_(params, 1.0);
+        optimizer.step();
+        ++step;
+        const double loss = l.total.item<double>();
+        PF_CHECK(std::isfinite(loss), "training diverged at step {} (loss {})", step, loss);
+        const double lat = l.latent.item<double>(), mot = l.motion.defined() ? l.motion.item<double>() : 0.0;
+        const bool first = step == summary.resumed_from + 1;
+        ema              = first ? loss : 0.98 * ema + 0.02 * loss;
+        ema_latent       = first ? lat : 0.98 * ema_latent + 0.02 * lat;
+        ema_motion       = first ? mot : 0.98 * ema_motion + 0.02 * mot;
+        bar.advance(1,
+                    fmt::format("loss {:.4f} (latent {:.4f}, motion {:.4f})", ema, ema_latent, ema_motion));
+        if (step % c.validate_every == 0 || step == c.steps) {
+            double v = validate(m, step_fn, val, c);
+            log_lines.push_back({{"step", step},
+                                 {"seconds", now_s()},
+                                 {"train_loss", ema},
+                                 {"train_latent", ema_latent},
+                                 {"train_motion", ema_motion},
+                                 {"val_loss", v},
+                                 {"lr", learning_rate(c, step)}});
+            summary.val_loss = v;
+            write_file_atomic(o.model_dir / kDiffusionLogFile, [&] {
+                std::string s;
+                for (const auto& line : log_lines) s += line.dump() + "\n";
+                return s;
+            }());
+        }
+        if (step % c.checkpoint_every == 0) save(checkpoint, now_s(), true, -1);
+    }
+    bar.finish();
+    summary.val_loss   = validate(m, step_fn, val, c);
+    summary.steps      = step;
+    summary.seconds    = now_s();
+    summary.train_loss = ema;
+    save(checkpoint, summary.seconds, true, -1);
+    m.net->eval();
+    save(o.model_dir / kDiffusionModelFile, summary.seconds, false, summary.val_loss);
+    return summary;
+}
+
+}  // namespace phasefusion::diffusion

@@ -1,0 +1,37 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "diffusion/diffusion_config.h"
+
+namespace phasefusion::diffusion {
+
+// MODEL_DIR holds pae.pfb (the frozen PAE, read only), and the trainer writes diffusion.pfb (the
+// model: config, X statistics, vocabulary, weights), diffusion_checkpoint.pfb (the same plus the
+// optimiser state and step, written atomically every checkpoint_every steps) and
+// diffusion_log.jsonl (one JSON line per validation: step, seconds, train and val loss, lr).
+struct DiffusionTrainOptions {
+    std::filesystem::path data_dir, model_dir;
+    DiffusionConfig config;
+    std::string train_split = "train", val_split = "val";
+    bool restart = false;  // ignore an existing checkpoint
+    bool quiet   = false;
+};
+
+struct DiffusionTrainSummary {
+    int steps = 0, resumed_from = 0;
+    double seconds = 0, train_loss = 0, val_loss = 0;
+    int n_train_samples = 0, n_val_samples = 0, vocabulary_size = 0;
+    long long n_parameters = 0;
+};
+
+// Trains (or resumes) and writes diffusion.pfb. Deterministic: batches, steps, noise, condition
+// drops and dropout come from generators seeded by (seed, step), so a resumed run continues
+// exactly where the killed one stood (same threads, same build).
+DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& options);
+
+constexpr const char* kDiffusionCheckpointFile = "diffusion_checkpoint.pfb";
+constexpr const char* kDiffusionLogFile        = "diffusion_log.jsonl";
+
+}  // namespace phasefusion::diffusion

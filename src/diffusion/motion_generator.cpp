@@ -1,0 +1,111 @@
+#include "diffusion/motion_generator.h"
+
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "phase/pae_model_file.h"
+
+namespace phasefusion::diffusion {
+namespace fs = std::filesystem;
+
+MotionGenerator MotionGenerator::load(const fs::path& model_dir) {
+    const fs::path pae = fs::is_directory(model_dir) ? model_dir / phase::kPAEModelFile : model_dir;
+    PF_EXPECT_INPUT(fs::exists(pae), (Where{pae.string(), 0, ""}), "no pae.pfb in the model folder");
+    DiffusionModel m        = load_diffusion_model(model_dir);
+    phase::PhaseCodec codec = phase::PhaseCodec::load(pae);
+    PF_EXPECT_INPUT(codec.n_phases() == m.n_phases && codec.feature_dim() == m.pose_dim,
+                    (Where{pae.string(), 0, "config.n_phases"}),
+                    "the PAE has {} phases and {} features, the diffusion model was trained on {} and {}",
+                    codec.n_phases(), codec.feature_dim(), m.n_phases, m.pose_dim);
+    return {std::move(m), std::move(codec)};
+}
+
+MotionGenerator::MotionGenerator(DiffusionModel model, phase::PhaseCodec codec)
+    : model_(std::move(model)), codec_(std::move(codec)) {}
+
+torch::Tensor MotionGenerator::sample_phase_params(const MotionRequest& r) const {
+    PF_EXPECT_INPUT(!r.captions.empty(), (Where{"", 0, "--text"}), "no caption to generate from");
+    torch::Tensor poses;
+    if (!r.start_poses.empty()) {
+        PF_EXPECT_INPUT(r.start_poses.size() == r.captions.size(), (Where{"", 0, "--start-pose"}),
+                        "one start pose per caption");
+        const int D = model_.pose_dim;
+        std::vector<float> flat;
+        for (const auto& p : r.start_poses) {
+            PF_EXPECT_INPUT(static_cast<int>(p.size()) == D, (Where{"", 0, "--start-pose"}),
+                            "a start pose has {} values, the model expects {}", p.size(), D);
+            flat.insert(flat.end(), p.begin(), p.end());
+        }
+        poses = model_.normalize_pose(
+            torch::from_blob(flat.data(), {static_cast<int64_t>(r.start_poses.size()), D}, torch::kFloat)
+                .clone());
+    }
+    return model_.sample_phase_params(r.captions, poses, r.sampler);
+}
+
+std::vector<motion::FeatureFrames> MotionGenerator::decode(const torch::Tensor& X, int n_frames,
+                                                           double period) const {
+    PF_EXPECT_INPUT(n_frames >= 1 && n_frames <= 100000, (Where{"", 0, "--frames"}),
+                    "frames must be in [1, 100000], got {}", n_frames);
+    if (period <= 0) period = model_.period_frames > 0 ? model_.period_frames : 40.0;
+    PF_EXPECT_INPUT(period >= 1 && period <= 100000, (Where{"", 0, "--period"}),
+                    "period must be in [1, 100000] frames, got {}", period);
+    torch::NoGradGuard no_grad;
+    auto [k, periodic] = phase::PhaseCodec::looped_time(n_frames, period);  // [1, T]
+    const int64_t B    = X.size(0);
+    auto norm = codec_.decode(X, k.expand({B, n_frames}), periodic.expand({B, n_frames}));  // [B, T, D]
+    auto mean = torch::tensor(codec_.mean()), std = torch::tensor(codec_.std());
+    auto raw = (norm * std + mean).contiguous();
+    std::vector<motion::FeatureFrames> out;
+    const int D = codec_.feature_dim();
+    for (int64_t b = 0; b < B; ++b) {
+        motion::FeatureFrames f(n_frames, D);
+        auto row = raw[b].contiguous();
+        std::copy(row.data_ptr<float>(), row.data_ptr<float>() + row.numel(), f.values.begin());
+        out.push_back(std::move(f));
+    }
+    return out;
+}
+
+std::vector<motion::FeatureFrames> MotionGenerator::generate(const MotionRequest& r) const {
+    return decode(sample_phase_params(r), r.n_frames, r.period_frames);
+}
+
+}  // namespace phasefusion::diffusion
+
+// sample_motion.h
+#include "core/runtime.h"
+#include "diffusion/sample_motion.h"
+
+namespace phasefusion::diffusion {
+
+SampleMotionResult sample_motion(const std::filesystem::path& model_dir, const SampleMotionRequest& q) {
+    torch::set_num_threads(q.threads > 0 ? q.threads : runtime_threads());
+    auto gen = MotionGenerator::load(model_dir);
+    MotionRequest r;
+    r.captions      = {q.text};
+    r.n_frames      = q.n_frames;
+    r.period_frames = q.period_frames;
+    if (!q.start_pose.empty()) r.start_poses = {q.start_pose};
+    r.sampler.kind           = q.ddpm ? SamplerKind::DDPM : SamplerKind::DDIM;
+    r.sampler.steps          = q.steps;
+    r.sampler.eta            = q.eta;
+    r.sampler.seed           = q.seed;
+    r.sampler.guidance.scale = q.guidance;
+    const int N              = gen.model().config.diffusion_steps;
+    PF_EXPECT_INPUT(q.ddpm || q.steps <= N, (Where{"", 0, "--steps"}), "at most {} DDIM steps for this model",
+                    N);
+    SampleMotionResult out;
+    out.n_calls = q.ddpm ? N : q.steps;
+    int done    = 0;
+    if (q.on_step) r.sampler.on_step = [&] { q.on_step(++done, out.n_calls); };
+    out.features      = gen.generate(r).front();
+    out.period_frames = q.period_frames > 0 ? q.period_frames : gen.model().period_frames;
+    return out;
+}
+
+int model_pose_dim(const std::filesystem::path& model_dir) {
+    return load_diffusion_model(model_dir).pose_dim;
+}
+
+}  // namespace phasefusion::diffusion

@@ -1,0 +1,72 @@
+#include "diffusion/samplers.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace phasefusion::diffusion {
+
+torch::Tensor ddpm_step(const NoiseSchedule& s, const torch::Tensor& x_n, const torch::Tensor& x0, int n,
+                        const torch::Tensor& noise) {
+    const double c1 = s.posterior_mean_coef1()[n], c2 = s.posterior_mean_coef2()[n];
+    auto mean = c1 * x0 + c2 * x_n;
+    if (n == 0) return mean;
+    return mean + std::exp(0.5 * s.posterior_log_variance_clipped()[n]) * noise;
+}
+
+torch::Tensor ddim_step(const NoiseSchedule& s, const torch::Tensor& x_n, const torch::Tensor& x0, int n,
+                        int n_prev, double eta, const torch::Tensor& noise) {
+    const double ab = s.alphas_cumprod()[n], ab_prev = n_prev >= 0 ? s.alphas_cumprod()[n_prev] : 1.0;
+    // The noise the prediction implies (improved-diffusion's _predict_eps_from_xstart).
+    auto eps           = (std::sqrt(1 / ab) * x_n - x0) / std::sqrt(1 / ab - 1);
+    const double sigma = eta * std::sqrt((1 - ab_prev) / (1 - ab)) * std::sqrt(1 - ab / ab_prev);
+    auto mean = std::sqrt(ab_prev) * x0 + std::sqrt(std::max(0.0, 1 - ab_prev - sigma * sigma)) * eps;
+    if (n_prev < 0 || sigma == 0) return mean;
+    return mean + sigma * noise;
+}
+
+std::vector<int> ddim_timesteps(int N, int steps) {
+    PF_EXPECT_INPUT(steps >= 1 && steps <= N, (Where{"", 0, "--steps"}),
+                    "DDIM steps must be in [1, {}], got {}", N, steps);
+    std::vector<int> out;
+    // Evenly spaced over [0, N - 1] including both ends (for steps == N: every step).
+    for (int i = steps - 1; i >= 0; --i)
+        out.push_back(steps == 1
+                          ? N - 1
+                          : static_cast<int>(std::llround(static_cast<double>(i) * (N - 1) / (steps - 1))));
+    return out;
+}
+
+torch::Tensor sample(const NoiseSchedule& schedule, const X0Predictor& predict, const Condition& cond,
+                     const std::vector<int64_t>& shape, const SamplerOptions& o) {
+    PF_CHECK(!shape.empty() && shape[0] == cond.batch(), "one condition row per sample");
+    torch::NoGradGuard no_grad;
+    auto gen         = at::detail::createCPUGenerator(o.seed);
+    auto opts        = torch::TensorOptions().dtype(torch::kFloat);
+    auto x           = at::randn(shape, gen, opts);  // X^N
+    auto step_tensor = [&](int n) { return torch::full({shape[0]}, n, torch::kLong); };
+    if (o.kind == SamplerKind::DDPM) {
+        for (int n = schedule.n_steps() - 1; n >= 0; --n) {
+            auto x0    = guided_x0(predict, x, step_tensor(n), cond, o.guidance);
+            auto noise = at::randn(shape, gen, opts);
+            x          = ddpm_step(schedule, x, x0, n, noise);
+            if (o.on_step) o.on_step();
+        }
+        return x;
+    }
+    auto steps = ddim_timesteps(schedule.n_steps(), o.steps);
+    for (size_t i = 0; i < steps.size(); ++i) {
+        const int n = steps[i], n_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
+        auto x0 = guided_x0(predict, x, step_tensor(n), cond, o.guidance);
+        // Drawn every step, used or not (eta = 0), so eta changes values, not the stream.
+        auto noise = at::randn(shape, gen, opts);
+        x          = ddim_step(schedule, x, x0, n, n_prev, o.eta, noise);
+        if (o.on_step) o.on_step();
+    }
+    return x;
+}
+
+}  // namespace phasefusion::diffusion
