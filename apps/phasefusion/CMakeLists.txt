@@ -28,6 +28,9 @@ if(PF_WITH_TORCH)
     target_sources(phasefusion PRIVATE cmd_ablate_pae.cpp cmd_recon.cpp cmd_segments.cpp cmd_train_pae.cpp)
     target_link_libraries(phasefusion PRIVATE pf_phase)
     target_compile_definitions(phasefusion PRIVATE PF_HAVE_TORCH=1)
+    # CLIP's text tower: encode-text checks a user's archive.
+    target_sources(phasefusion PRIVATE cmd_encode_text.cpp)
+    target_link_libraries(phasefusion PRIVATE pf_clip)
     # The diffusion commands (paper 3.3, 3.4).
     target_sources(phasefusion PRIVATE cmd_eval_diffusion.cpp cmd_sample.cpp cmd_train_diffusion.cpp)
     target_link_libraries(phasefusion PRIVATE pf_diffusion)

@@ -13,6 +13,7 @@ RunFn setup_train_pae(CLI::App& app);
 RunFn setup_recon(CLI::App& app);
 RunFn setup_ablate_pae(CLI::App& app);
 RunFn setup_segments(CLI::App& app);
+RunFn setup_encode_text(CLI::App& app);
 RunFn setup_train_diffusion(CLI::App& app);
 RunFn setup_sample(CLI::App& app);
 RunFn setup_eval_diffusion(CLI::App& app);
@@ -31,6 +32,8 @@ const std::vector<CommandSpec>& all_commands() {
         {"recon", "Reconstruction error (MPJPE, feature MSE) of a trained PAE on a split", setup_recon},
         {"ablate-pae", "Train the table-2 PAE variants under one budget and print the table",
          setup_ablate_pae},
+        {"encode-text", "Check a CLIP archive: a caption's text feature dim and norm, or the vector",
+         setup_encode_text},
         {"train-diffusion", "Train the text-conditioned phase-parameter diffusion model (paper 3.3)",
          setup_train_diffusion},
         {"sample", "Text (and a start pose) -> motion features with the trained diffusion model (paper 3.4)",

@@ -19,10 +19,10 @@ add_library(pf_text_features STATIC text_feature_cache.cpp)
 target_link_libraries(pf_text_features PUBLIC pf_io)
 pf_set_warnings(pf_text_features)
 
-# The CLIP text transformer (libtorch).
+# The CLIP text transformer (libtorch) and the frozen CLIP text encoder built on it.
 if(PF_WITH_TORCH)
-    add_library(pf_clip STATIC clip_text_model.cpp)
-    target_link_libraries(pf_clip PUBLIC pf_text_features)
+    add_library(pf_clip STATIC clip_text_encoder.cpp clip_text_feature.cpp clip_text_model.cpp)
+    target_link_libraries(pf_clip PUBLIC pf_text_features pf_text_tokenizer)
     pf_use_torch(pf_clip)
     pf_set_warnings(pf_clip)
 endif()

@@ -7,3 +7,8 @@ target_link_libraries(test_cli PRIVATE pf_io)
 if(PF_WITH_TORCH)
     target_sources(test_cli PRIVATE train_pae_test.cpp)
 endif()
+# encode-text runs on the tiny CLIP archive that tests/fixtures/make_clip_fixture.py builds.
+if(PF_WITH_TORCH)
+    target_sources(test_cli PRIVATE cli_encode_text_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/text_torch/clip_fixture.cpp)
+    target_compile_definitions(test_cli PRIVATE PF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

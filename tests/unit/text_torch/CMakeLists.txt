@@ -3,6 +3,7 @@
 if(PF_WITH_TORCH)
     pf_add_test_executable(test_text_torch unit
         clip_fixture.cpp
+        clip_text_encoder_test.cpp
         clip_text_model_test.cpp
         text_feature_cache_test.cpp)
     target_link_libraries(test_text_torch PRIVATE pf_clip)
