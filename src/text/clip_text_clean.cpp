@@ -27,8 +27,12 @@ std::size_t match_literal(std::u32string_view text, std::size_t i, std::u32strin
 constexpr std::u32string_view kFixedPieces[] = {
     U"<|startoftext|>", U"<|endoftext|>", U"'s", U"'t", U"'re", U"'ve", U"'m", U"'ll", U"'d"};
 
+// [^\s\p{L}\p{N}] under IGNORECASE. The one code point that IGNORECASE changes: U+0345 COMBINING
+// GREEK YPOGEGRAMMENI (Mn) matches no alternative of the pattern, because its case variant U+03B9
+// is a letter, so findall skips it like a space (measured with the regex module on all code
+// points).
 bool is_other(char32_t c) {
-    return !is_regex_space(c) && !is_letter_ignore_case(c) && !is_number_ignore_case(c);
+    return c != 0x0345 && !is_regex_space(c) && !is_regex_letter(c) && !is_regex_number(c);
 }
 
 }  // namespace
@@ -58,15 +62,15 @@ std::vector<std::u32string> clip_pretokenize(std::u32string_view text) {
         std::size_t len = 0;
         for (std::u32string_view literal : kFixedPieces)
             if ((len = match_literal(text, i, literal)) != 0) break;
-        if (len == 0 && is_letter_ignore_case(text[i])) {
-            while (i + len < text.size() && is_letter_ignore_case(text[i + len])) ++len;
-        } else if (len == 0 && is_number_ignore_case(text[i])) {
+        if (len == 0 && is_regex_letter(text[i])) {
+            while (i + len < text.size() && is_regex_letter(text[i + len])) ++len;
+        } else if (len == 0 && is_regex_number(text[i])) {
             len = 1;
         } else if (len == 0 && is_other(text[i])) {
             while (i + len < text.size() && is_other(text[i + len])) ++len;
         }
         if (len == 0) {
-            ++i;  // whitespace: findall moves on
+            ++i;  // whitespace (or U+0345): findall moves on
             continue;
         }
         pieces.emplace_back(text.substr(i, len));

@@ -15,7 +15,7 @@ std::u32string clip_clean_text(std::string_view utf8);
 
 // simple_tokenizer's `pat`, applied with regex.findall on cleaned text (IGNORECASE):
 //   <|startoftext|>|<|endoftext|>|'s|'t|'re|'ve|'m|'ll|'d|[\p{L}]+|[\p{N}]|[^\s\p{L}\p{N}]+
-// Whitespace between pieces is dropped.
+// Whitespace between pieces is dropped (and U+0345, which under IGNORECASE matches nothing).
 std::vector<std::u32string> clip_pretokenize(std::u32string_view cleaned);
 
 }  // namespace phasefusion::text

@@ -3,7 +3,6 @@
 #include <unicode/locid.h>
 #include <unicode/normalizer2.h>
 #include <unicode/uchar.h>
-#include <unicode/uniset.h>
 #include <unicode/unistr.h>
 
 #include <memory>
@@ -44,24 +43,6 @@ std::size_t valid_sequence_length(std::string_view bytes, std::size_t i, char32_
         return 4;
     }
     return 0;
-}
-
-struct CaseClosedSets {
-    icu::UnicodeSet letters;
-    icu::UnicodeSet numbers;
-};
-
-const CaseClosedSets& case_closed_sets() {
-    static const CaseClosedSets sets = [] {
-        UErrorCode status = U_ZERO_ERROR;
-        CaseClosedSets s{icu::UnicodeSet(icu::UnicodeString(u"[\\p{L}]"), status),
-                         icu::UnicodeSet(icu::UnicodeString(u"[\\p{N}]"), status)};
-        PF_CHECK(U_SUCCESS(status), "ICU property sets: {}", u_errorName(status));
-        s.letters.closeOver(USET_CASE_INSENSITIVE).removeAllStrings().freeze();
-        s.numbers.closeOver(USET_CASE_INSENSITIVE).removeAllStrings().freeze();
-        return s;
-    }();
-    return sets;
 }
 
 icu::UnicodeString to_icu(std::u32string_view text) {
@@ -177,14 +158,14 @@ bool is_python_digit(char32_t c) {
     return c <= 0x10FFFF && u_charType(static_cast<UChar32>(c)) == U_DECIMAL_DIGIT_NUMBER;
 }
 
-bool is_letter_ignore_case(char32_t c) {
+bool is_regex_letter(char32_t c) {
     if (c < 0x80) return (c | 0x20) >= 'a' && (c | 0x20) <= 'z';
-    return c <= 0x10FFFF && case_closed_sets().letters.contains(static_cast<UChar32>(c));
+    return c <= 0x10FFFF && (U_GET_GC_MASK(static_cast<UChar32>(c)) & U_GC_L_MASK) != 0;
 }
 
-bool is_number_ignore_case(char32_t c) {
+bool is_regex_number(char32_t c) {
     if (c < 0x80) return c >= '0' && c <= '9';
-    return c <= 0x10FFFF && case_closed_sets().numbers.contains(static_cast<UChar32>(c));
+    return c <= 0x10FFFF && (U_GET_GC_MASK(static_cast<UChar32>(c)) & U_GC_N_MASK) != 0;
 }
 
 std::u32string python_lower(std::u32string_view text) {

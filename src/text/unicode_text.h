@@ -26,10 +26,10 @@ bool is_regex_space(char32_t c);
 bool is_python_word(char32_t c);
 // Python re's \d on str: general category Nd.
 bool is_python_digit(char32_t c);
-// The `regex` module's [\p{L}] and [\p{N}] under IGNORECASE: the character or one of its case
-// variants has the property (so U+0345, which upper-cases to a Greek letter, counts as a letter).
-bool is_letter_ignore_case(char32_t c);
-bool is_number_ignore_case(char32_t c);
+// The `regex` module's [\p{L}] and [\p{N}]: general category L* and N*. (IGNORECASE, which CLIP's
+// pattern uses, does not widen them: checked against regex on every code point.)
+bool is_regex_letter(char32_t c);
+bool is_regex_number(char32_t c);
 
 // Python str.lower(): full lower-case mappings (U+0130 -> "i\u0307") and the final-sigma rule.
 std::u32string python_lower(std::u32string_view text);

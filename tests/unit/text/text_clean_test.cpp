@@ -301,6 +301,9 @@ TEST(ClipPretokenize, FollowsClipsPattern) {
               (std::vector<std::string>{"caf\xc3\xa9", "\xf0\x9f\x91\x8d\xf0\x9f\x91\x8d", "3", "\xc2\xbd"}));
     EXPECT_EQ(pieces(U"\u017Fome '\u017F"),
               (std::vector<std::string>{"\xc5\xbfome", "'\xc5\xbf"}));  // long s ~ s
+    // U+0345 matches no alternative under IGNORECASE (its case variant is a letter): skipped.
+    EXPECT_EQ(pieces(U"a\u0345b !\u0345? \u2160x"),
+              (std::vector<std::string>{"a", "b", "!", "?", "\xe2\x85\xa0", "x"}));
 }
 
 TEST(Mojibake, BadnessRules) {
