@@ -18,6 +18,7 @@ add_executable(phasefusion
     cmd_features.cpp
     cmd_import.cpp
     cmd_info.cpp
+    cmd_plot_loss.cpp
     cmd_recover.cpp
     cmd_tokenize.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)

@@ -7,6 +7,7 @@ RunFn setup_recover(CLI::App& app);
 RunFn setup_import(CLI::App& app);
 RunFn setup_info(CLI::App& app);
 RunFn setup_export(CLI::App& app);
+RunFn setup_plot_loss(CLI::App& app);
 RunFn setup_tokenize(CLI::App& app);
 #ifdef PF_HAVE_TORCH
 RunFn setup_train_pae(CLI::App& app);
@@ -44,6 +45,7 @@ const std::vector<CommandSpec>& all_commands() {
         {"features", "Joint positions npy [T, J, 3] -> HumanML3D features npy [T-1, 263|251]",
          setup_features},
         {"recover", "HumanML3D features npy [T, 263|251] -> joint positions npy [T, J, 3]", setup_recover},
+        {"plot-loss", "Train and validation loss against step from a training log, as a PNG", setup_plot_loss},
         {"tokenize", "A caption -> CLIP token ids (openai/CLIP's BPE, exactly), as a line on stdout",
          setup_tokenize},
     };

@@ -12,3 +12,7 @@ if(PF_WITH_TORCH)
     target_sources(test_cli PRIVATE cli_encode_text_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/text_torch/clip_fixture.cpp)
     target_compile_definitions(test_cli PRIVATE PF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+# train-diffusion kill/resume and sample, on a tiny PAE trained in the test.
+if(PF_WITH_TORCH)
+    target_sources(test_cli PRIVATE train_diffusion_test.cpp)
+endif()
