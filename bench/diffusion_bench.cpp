@@ -22,13 +22,13 @@ namespace {
 using namespace phasefusion::diffusion;
 
 struct Timing {
-    double median_ms = 0, p90_ms = 0;
+    double median_ms = 0, p90_ms = 0, min_ms = 0;
     int n = 0;
 };
 
 template <typename Fn>
-Timing time_it(Fn&& fn, int reps) {
-    fn();  // warm-up
+Timing time_it(Fn&& fn, int reps, bool warm_up) {
+    if (warm_up) fn();
     std::vector<double> ms;
     for (int i = 0; i < reps; ++i) {
         auto t0 = std::chrono::steady_clock::now();
@@ -37,7 +37,7 @@ Timing time_it(Fn&& fn, int reps) {
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
     std::sort(ms.begin(), ms.end());
-    return {ms[ms.size() / 2], ms[std::min(ms.size() - 1, (ms.size() * 9) / 10)], reps};
+    return {ms[ms.size() / 2], ms[std::min(ms.size() - 1, (ms.size() * 9) / 10)], ms.front(), reps};
 }
 
 }  // namespace
@@ -73,12 +73,14 @@ int main(int argc, char** argv) {
                 if (quick && kind == SamplerKind::DDPM && batch > 1) continue;
                 for (auto mode : {GuidanceMode::Batched, GuidanceMode::Separate}) {
                     SamplerOptions o;
-                    o.kind           = kind;
-                    o.steps          = 50;
-                    o.seed           = 1;
-                    o.guidance.mode  = mode;
-                    const int reps   = kind == SamplerKind::DDPM ? (quick ? 1 : 3) : (quick ? 3 : 7);
-                    Timing t         = time_it([&] { m.sample_phase_params(captions, poses, o); }, reps);
+                    o.kind          = kind;
+                    o.steps         = 50;
+                    o.seed          = 1;
+                    o.guidance.mode = mode;
+                    // A 1000-step DDPM run is its own warm-up; at batch 32 one run is enough.
+                    const bool ddpm = kind == SamplerKind::DDPM;
+                    const int reps  = ddpm ? (quick || batch > 1 ? 1 : 2) : (quick ? 3 : 7);
+                    Timing t = time_it([&] { m.sample_phase_params(captions, poses, o); }, reps, !ddpm);
                     const int steps  = kind == SamplerKind::DDPM ? config.diffusion_steps : o.steps;
                     nlohmann::json j = {
                         {"name", std::string("diffusion_sample_") + name},
@@ -92,6 +94,8 @@ int main(int argc, char** argv) {
                         {"n", t.n},
                         {"median_ms", t.median_ms},
                         {"p90_ms", t.p90_ms},
+                        // On a shared machine the minimum is the least disturbed figure.
+                        {"min_ms", t.min_ms},
                         {"ms_per_step", t.median_ms / steps},
                         {"samples_per_s", 1000.0 * batch / t.median_ms},
                     };

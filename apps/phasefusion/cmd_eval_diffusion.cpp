@@ -27,6 +27,9 @@ RunFn setup_eval_diffusion(CLI::App& app) {
         ->check(CLI::Range(1, 10000));
     app.add_option("--max-labels", o->max_labels, "Evaluate at most this many labels (0: all)")
         ->check(CLI::Range(0, 1000000));
+    app.add_option("--samples-per-label", o->samples_per_label, "Generations per label (consecutive seeds)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 1000));
     app.add_option("--seed", *seed, "Sampling seed")
         ->capture_default_str()
         ->check(CLI::Range(0LL, 1LL << 62));

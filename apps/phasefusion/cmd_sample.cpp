@@ -18,7 +18,7 @@ namespace phasefusion::cli {
 namespace {
 
 struct SampleFlags {
-    std::string model, text, start_pose, sampler = "ddim", out, joints;
+    std::string model, text, start_pose, sampler = "ddim", out, joints, clip, vocab;
     int steps = 50, frames = 120, threads = 0;
     double guidance = 2.5, period = 0, eta = 0;
     long long seed   = 0;
@@ -71,6 +71,9 @@ RunFn setup_sample(CLI::App& app) {
                    "Raw 263-d features, float32 npy [N, 263]; a sidecar OUT.json records the request")
         ->required();
     app.add_option("--joints", f->joints, "Also write recovered joint positions, float32 npy [N, 22, 3]");
+    app.add_option("--clip", f->clip, "CLIP models: the archive, if not where the model recorded it");
+    app.add_option("--vocab", f->vocab,
+                   "CLIP models: the BPE vocabulary, if not where the model recorded it");
     app.add_flag("--no-progress", f->no_progress, "No progress bar");
     return [f]() {
         diffusion::SampleMotionRequest q;
@@ -79,12 +82,14 @@ RunFn setup_sample(CLI::App& app) {
         q.period_frames = f->period;
         if (!f->start_pose.empty())
             q.start_pose = read_start_pose(f->start_pose, diffusion::model_pose_dim(f->model));
-        q.ddpm     = f->sampler == "ddpm";
-        q.steps    = f->steps;
-        q.eta      = f->eta;
-        q.guidance = f->guidance;
-        q.seed     = static_cast<uint64_t>(f->seed);
-        q.threads  = f->threads;
+        q.ddpm         = f->sampler == "ddpm";
+        q.steps        = f->steps;
+        q.eta          = f->eta;
+        q.guidance     = f->guidance;
+        q.seed         = static_cast<uint64_t>(f->seed);
+        q.threads      = f->threads;
+        q.clip_archive = f->clip;
+        q.clip_vocab   = f->vocab;
         std::unique_ptr<ProgressBar> bar;
         q.on_step = [&](int done, int total) {
             if (!bar) bar = std::make_unique<ProgressBar>("sample", total, "step", f->no_progress);

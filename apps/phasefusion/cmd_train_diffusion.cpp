@@ -60,9 +60,12 @@ RunFn setup_train_diffusion(CLI::App& app) {
         if (f->seed >= 0) c.seed = f->seed;
         if (f->threads > 0) c.threads = f->threads;
         c.validate();
-        PF_EXPECT_INPUT(c.text_encoder == "builtin", (Where{"", 0, "--text-encoder"}),
-                        "the CLIP text encoder is not wired into train-diffusion in this build yet; use "
-                        "--text-encoder builtin");
+        if (c.text_encoder == "clip") {
+            PF_EXPECT_INPUT(
+                !f->clip.empty() && !f->vocab.empty(), (Where{"", 0, "--clip"}),
+                "--text-encoder clip needs --clip ViT-B-32.pt and --vocab bpe_simple_vocab_16e6.txt.gz");
+            o->clip = {f->clip, f->vocab};
+        }
         o->data_dir  = f->data;
         o->model_dir = f->model;
         o->config    = c;

@@ -153,7 +153,8 @@ std::string evaluate_diffusion(const DiffusionEvalOptions& o) {
                    {"steps", o.ddpm ? gen.model().config.diffusion_steps : o.steps},
                    {"frames", o.n_frames},
                    {"window", o.window},
-                   {"seed", o.seed}};
+                   {"seed", o.seed},
+                   {"samples_per_label", std::max(1, o.samples_per_label)}};
     {
         std::vector<QueryResult> real;
         for (const auto& l : labels) {
@@ -165,34 +166,43 @@ std::string evaluate_diffusion(const DiffusionEvalOptions& o) {
     std::vector<double> scales = o.guidance;
     if (!o.samples_dir.empty() && std::find(scales.begin(), scales.end(), o.write_guidance) == scales.end())
         scales.push_back(o.write_guidance);
+    // The labels whose samples are written: spread evenly, so they show different actions.
+    std::vector<int> write_index(labels.size(), -1);
+    if (!o.samples_dir.empty() && o.n_write > 0) {
+        const int n_write = std::min<int>(o.n_write, static_cast<int>(labels.size()));
+        for (int w = 0; w < n_write; ++w) write_index[static_cast<size_t>(w) * labels.size() / n_write] = w;
+    }
     json sweep = json::array();
     for (double s : scales) {
-        MotionRequest r;
-        r.captions               = labels;
-        r.n_frames               = o.n_frames;
-        r.sampler.kind           = o.ddpm ? SamplerKind::DDPM : SamplerKind::DDIM;
-        r.sampler.steps          = o.steps;
-        r.sampler.seed           = o.seed;
-        r.sampler.guidance.scale = s;
-        auto motions             = gen.generate(r);
         std::vector<QueryResult> results;
         json per_label = json::array();
-        for (size_t i = 0; i < labels.size(); ++i) {
-            auto g = ric_of(motions[i], layout);
-            results.push_back(query(g, motions[i].n_frames, labels[i], clips, J, o.window, -1));
-            per_label.push_back({{"label", labels[i]},
-                                 {"same_mm", results.back().same_mm},
-                                 {"other_mm", results.back().other_mm},
-                                 {"nearest", results.back().nearest},
-                                 {"top1", results.back().top1}});
-            if (!o.samples_dir.empty() && s == o.write_guidance && static_cast<int>(i) < o.n_write) {
-                fs::create_directories(o.samples_dir);
-                const std::string stem = fmt::format("sample_{:02d}", i);
-                io::write_features_npy(o.samples_dir / (stem + "_features.npy"), motions[i]);
-                io::write_joints_npy(o.samples_dir / (stem + "_joints.npy"),
-                                     motion::recover_from_ric(motions[i], layout.n_joints));
-                per_label.back()["features"] = (o.samples_dir / (stem + "_features.npy")).string();
-                per_label.back()["joints"]   = (o.samples_dir / (stem + "_joints.npy")).string();
+        for (int k = 0; k < std::max(1, o.samples_per_label); ++k) {
+            MotionRequest r;
+            r.captions               = labels;
+            r.n_frames               = o.n_frames;
+            r.sampler.kind           = o.ddpm ? SamplerKind::DDPM : SamplerKind::DDIM;
+            r.sampler.steps          = o.steps;
+            r.sampler.seed           = o.seed + static_cast<uint64_t>(k);
+            r.sampler.guidance.scale = s;
+            auto motions             = gen.generate(r);
+            for (size_t i = 0; i < labels.size(); ++i) {
+                auto g = ric_of(motions[i], layout);
+                results.push_back(query(g, motions[i].n_frames, labels[i], clips, J, o.window, -1));
+                if (k > 0) continue;
+                per_label.push_back({{"label", labels[i]},
+                                     {"same_mm", results.back().same_mm},
+                                     {"other_mm", results.back().other_mm},
+                                     {"nearest", results.back().nearest},
+                                     {"top1", results.back().top1}});
+                if (s == o.write_guidance && write_index[i] >= 0) {
+                    fs::create_directories(o.samples_dir);
+                    const std::string stem = fmt::format("sample_{:02d}", write_index[i]);
+                    io::write_features_npy(o.samples_dir / (stem + "_features.npy"), motions[i]);
+                    io::write_joints_npy(o.samples_dir / (stem + "_joints.npy"),
+                                         motion::recover_from_ric(motions[i], layout.n_joints));
+                    per_label.back()["features"] = (o.samples_dir / (stem + "_features.npy")).string();
+                    per_label.back()["joints"]   = (o.samples_dir / (stem + "_joints.npy")).string();
+                }
             }
         }
         json entry        = scores_json(results);

@@ -17,7 +17,8 @@ namespace phasefusion::diffusion {
 // scale: the mean distance to the nearest clip with the same label ("same_mm") and with another
 // label ("other_mm"), and top-1 retrieval (nearest clip has the same label). The same numbers for
 // one real clip per label against the others ("real_reference") show what a perfect generator
-// would score.
+// would score. With samples_per_label > 1 each label is generated that many times (consecutive
+// seeds) and every generated motion counts once.
 struct DiffusionEvalOptions {
     std::filesystem::path model_dir, data_dir;
     std::string split            = "test";
@@ -29,7 +30,9 @@ struct DiffusionEvalOptions {
     uint64_t seed                = 0;
     int threads                  = 0;
     int max_labels               = 0;  // 0: all labels of the split
-    // Writes features and joints npy of the first n_write labels at write_guidance to samples_dir.
+    int samples_per_label        = 1;  // seeds seed, seed + 1, ...: averages out sampling noise
+    // Writes features and joints npy of n_write labels spread evenly over the label list, at
+    // write_guidance and the first seed, to samples_dir.
     std::filesystem::path samples_dir;
     int n_write           = 5;
     double write_guidance = 2.5;

@@ -8,6 +8,7 @@
 #include "io/bundle_file.h"
 #include "phase/pae_model_file.h"
 #include "text/builtin_text_encoder.h"
+#include "text/clip_text_encoder.h"
 
 namespace phasefusion::diffusion {
 namespace fs = std::filesystem;
@@ -22,10 +23,14 @@ namespace {
 
 std::shared_ptr<text::TextEncoderImpl> make_text_encoder(const DiffusionConfig& c,
                                                          const std::string& vocabulary,
-                                                         const std::string& source) {
-    PF_EXPECT_INPUT(
-        c.text_encoder == "builtin", (Where{source, 0, "config.text_encoder"}),
-        "the CLIP text encoder is not wired into the diffusion model yet; use --text-encoder builtin");
+                                                         const ClipSource& clip, const std::string& source) {
+    if (c.text_encoder == "clip") {
+        PF_EXPECT_INPUT(
+            !clip.archive.empty() && !clip.vocab.empty(), (Where{source, 0, "--clip"}),
+            "the CLIP text encoder needs --clip ViT-B-32.pt and --vocab bpe_simple_vocab_16e6.txt.gz");
+        // Features are cached in memory per caption (training sees each caption many times).
+        return std::make_shared<text::ClipTextEncoderImpl>(clip.archive, clip.vocab);
+    }
     text::BuiltinTextConfig tc;
     tc.dim        = c.text_dim;
     tc.n_layers   = c.text_layers;
@@ -40,16 +45,20 @@ std::shared_ptr<text::TextEncoderImpl> make_text_encoder(const DiffusionConfig& 
 }  // namespace
 
 DiffusionModel make_diffusion_model(const DiffusionConfig& c, int n_phases, int pose_dim,
-                                    const std::string& vocabulary) {
+                                    const std::string& vocabulary, const ClipSource& clip) {
     c.validate();
     DiffusionModel m;
     m.config     = c;
     m.n_phases   = n_phases;
     m.pose_dim   = pose_dim;
     m.vocabulary = vocabulary;
-    auto text    = make_text_encoder(c, vocabulary, "vocabulary");
-    m.net        = DiffusionNet(Denoiser(c, n_phases, text->dim(), pose_dim), text);
-    m.stats      = {torch::zeros({3, n_phases}), torch::ones({3, n_phases})};
+    auto text    = make_text_encoder(c, vocabulary, clip, "vocabulary");
+    if (c.text_encoder == "clip") {
+        m.clip          = clip;
+        m.text_identity = static_cast<text::ClipTextEncoderImpl&>(*text).encoder_identity();
+    }
+    m.net   = DiffusionNet(Denoiser(c, n_phases, text->dim(), pose_dim), text);
+    m.stats = {torch::zeros({3, n_phases}), torch::ones({3, n_phases})};
     m.motion_mean.assign(pose_dim, 0.f);
     m.motion_std.assign(pose_dim, 1.f);
     return m;
@@ -100,6 +109,10 @@ void write_diffusion_model(const fs::path& path, const DiffusionModel& m,
               {"n_phases", m.n_phases},
               {"pose_dim", m.pose_dim},
               {"period_frames", m.period_frames},
+              {"clip",
+               {{"archive", m.clip.archive.string()},
+                {"vocab", m.clip.vocab.string()},
+                {"identity", m.text_identity}}},
               {"training", json::parse(m.training_json)}};
     w.set_json(j.dump());
     phase::add_tensor(w, "stats.latent_mean", m.stats.mean);
@@ -129,7 +142,7 @@ void copy_weights(const io::BundleReader& r, DiffusionModel& m) {
 
 }  // namespace
 
-DiffusionModel load_diffusion_model(const fs::path& model) {
+DiffusionModel load_diffusion_model(const fs::path& model, const ClipSource& clip_override) {
     fs::path path      = bundle_path(model);
     io::BundleReader r = io::BundleReader::open(path);
     json j;
@@ -140,18 +153,31 @@ DiffusionModel load_diffusion_model(const fs::path& model) {
     }
     PF_EXPECT_INPUT(j.value("kind", "") == "diffusion", (Where{path.string(), 0, "kind"}),
                     "not a diffusion model file");
-    auto config = DiffusionConfig::from_json(j.at("config").dump(), path.string());
+    PF_EXPECT_INPUT(j.contains("config"), (Where{path.string(), 0, "config"}), "the bundle has no config");
+    auto config     = DiffusionConfig::from_json(j["config"].dump(), path.string());
+    ClipSource clip = clip_override;
+    std::string stored_identity;
+    if (config.text_encoder == "clip") {
+        const json c = j.value("clip", json::object());
+        if (clip.empty()) clip = {c.value("archive", ""), c.value("vocab", "")};
+        if (clip.vocab.empty()) clip.vocab = c.value("vocab", "");
+        stored_identity = c.value("identity", "");
+    }
     PF_EXPECT_INPUT(j.contains("n_phases") && j["n_phases"].is_number_integer() && j.contains("pose_dim") &&
                         j["pose_dim"].is_number_integer(),
                     (Where{path.string(), 0, "n_phases"}), "missing n_phases/pose_dim");
     const int M = j["n_phases"].get<int>(), D = j["pose_dim"].get<int>();
     PF_EXPECT_INPUT(M >= 1 && M <= 4096 && D >= 1 && D <= 4096, (Where{path.string(), 0, "n_phases"}),
                     "n_phases {} or pose_dim {} out of range", M, D);
-    DiffusionModel m = make_diffusion_model(config, M, D, r.bytes("text.vocabulary"));
-    m.period_frames  = j.value("period_frames", 0.0);
-    m.training_json  = j.value("training", json::object()).dump();
-    m.stats.mean     = torch::zeros({3, M});
-    m.stats.std      = torch::ones({3, M});
+    DiffusionModel m = make_diffusion_model(config, M, D, r.bytes("text.vocabulary"), clip);
+    PF_EXPECT_INPUT(
+        m.text_identity == stored_identity, (Where{clip.archive.string(), 0, "identity"}),
+        "these CLIP weights are not the ones {} was trained with; pass the original --clip archive",
+        path.string());
+    m.period_frames = j.value("period_frames", 0.0);
+    m.training_json = j.value("training", json::object()).dump();
+    m.stats.mean    = torch::zeros({3, M});
+    m.stats.std     = torch::ones({3, M});
     phase::load_tensor(r, "stats.latent_mean", m.stats.mean);
     phase::load_tensor(r, "stats.latent_std", m.stats.std);
     m.motion_mean = r.f32("stats.motion_mean", {D});

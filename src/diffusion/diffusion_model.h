@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "diffusion/clip_source.h"
 #include "diffusion/denoiser.h"
 #include "diffusion/diffusion_config.h"
 #include "diffusion/noise_schedule.h"
@@ -44,6 +45,8 @@ struct DiffusionModel {
     LatentStats stats;
     std::vector<float> motion_mean, motion_std;  // [D]
     std::string vocabulary;                      // builtin: serialized WordVocabulary
+    ClipSource clip;                             // clip: where its weights are
+    std::string text_identity;                   // clip: the weights' digest
     DiffusionNet net{nullptr};
     std::string training_json = "{}";
 
@@ -61,10 +64,11 @@ struct DiffusionModel {
 // A fresh model with seeded random weights (the trainer, tests, benchmarks). `vocabulary` is the
 // serialized WordVocabulary for the built-in encoder.
 DiffusionModel make_diffusion_model(const DiffusionConfig& config, int n_phases, int pose_dim,
-                                    const std::string& vocabulary);
+                                    const std::string& vocabulary, const ClipSource& clip = {});
 
-// A model directory (reads diffusion.pfb) or a bundle file. Errors name the file and entry.
-DiffusionModel load_diffusion_model(const std::filesystem::path& model);
+// A model directory (reads diffusion.pfb) or a bundle file. Errors name the file and entry. A CLIP
+// model reads the archive recorded in the bundle unless `clip` names another copy of it.
+DiffusionModel load_diffusion_model(const std::filesystem::path& model, const ClipSource& clip = {});
 // Atomic; `extra` tensors (optimiser state) go in beside the weights.
 void write_diffusion_model(const std::filesystem::path& path, const DiffusionModel& model,
                            const std::vector<std::pair<std::string, torch::Tensor>>& extra = {});

@@ -178,7 +178,11 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
 
     torch::manual_seed(c.seed);
     auto vocabulary  = text::WordVocabulary::from_captions(train.all_captions(), c.text_min_count);
-    DiffusionModel m = make_diffusion_model(c, M, D, vocabulary.serialize());
+    DiffusionModel m = make_diffusion_model(c, M, D,
+                                            c.text_encoder == "builtin"
+                                                ? vocabulary.serialize()
+                                                : text::WordVocabulary::from_captions({}).serialize(),
+                                            o.clip);
     m.stats          = LatentStats::from_samples(to_cartesian(train.x0()));
     m.motion_mean    = codec.mean();
     m.motion_std     = codec.std();

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <string>
 
+#include "diffusion/clip_source.h"
 #include "diffusion/diffusion_config.h"
 
 namespace phasefusion::diffusion {
@@ -14,6 +15,7 @@ namespace phasefusion::diffusion {
 struct DiffusionTrainOptions {
     std::filesystem::path data_dir, model_dir;
     DiffusionConfig config;
+    ClipSource clip;  // text_encoder "clip": the archive and vocabulary
     std::string train_split = "train", val_split = "val";
     bool restart = false;  // ignore an existing checkpoint
     bool quiet   = false;

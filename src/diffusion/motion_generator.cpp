@@ -8,10 +8,10 @@
 namespace phasefusion::diffusion {
 namespace fs = std::filesystem;
 
-MotionGenerator MotionGenerator::load(const fs::path& model_dir) {
+MotionGenerator MotionGenerator::load(const fs::path& model_dir, const ClipSource& clip) {
     const fs::path pae = fs::is_directory(model_dir) ? model_dir / phase::kPAEModelFile : model_dir;
     PF_EXPECT_INPUT(fs::exists(pae), (Where{pae.string(), 0, ""}), "no pae.pfb in the model folder");
-    DiffusionModel m        = load_diffusion_model(model_dir);
+    DiffusionModel m        = load_diffusion_model(model_dir, clip);
     phase::PhaseCodec codec = phase::PhaseCodec::load(pae);
     PF_EXPECT_INPUT(codec.n_phases() == m.n_phases && codec.feature_dim() == m.pose_dim,
                     (Where{pae.string(), 0, "config.n_phases"}),
@@ -74,14 +74,17 @@ std::vector<motion::FeatureFrames> MotionGenerator::generate(const MotionRequest
 }  // namespace phasefusion::diffusion
 
 // sample_motion.h
+#include <nlohmann/json.hpp>
+
 #include "core/runtime.h"
 #include "diffusion/sample_motion.h"
+#include "io/bundle_file.h"
 
 namespace phasefusion::diffusion {
 
 SampleMotionResult sample_motion(const std::filesystem::path& model_dir, const SampleMotionRequest& q) {
     torch::set_num_threads(q.threads > 0 ? q.threads : runtime_threads());
-    auto gen = MotionGenerator::load(model_dir);
+    auto gen = MotionGenerator::load(model_dir, {q.clip_archive, q.clip_vocab});
     MotionRequest r;
     r.captions      = {q.text};
     r.n_frames      = q.n_frames;
@@ -105,7 +108,14 @@ SampleMotionResult sample_motion(const std::filesystem::path& model_dir, const S
 }
 
 int model_pose_dim(const std::filesystem::path& model_dir) {
-    return load_diffusion_model(model_dir).pose_dim;
+    // The bundle's JSON alone: no weights, no CLIP archive needed.
+    const fs::path path = fs::is_directory(model_dir) ? model_dir / kDiffusionModelFile : model_dir;
+    PF_EXPECT_INPUT(fs::exists(path), (Where{path.string(), 0, ""}),
+                    "no diffusion model here; run 'phasefusion train-diffusion' first");
+    auto j = nlohmann::json::parse(io::BundleReader::open(path).json(), nullptr, false);
+    PF_EXPECT_INPUT(j.is_object() && j.contains("pose_dim") && j["pose_dim"].is_number_integer(),
+                    (Where{path.string(), 0, "pose_dim"}), "not a diffusion model file");
+    return j["pose_dim"].get<int>();
 }
 
 }  // namespace phasefusion::diffusion

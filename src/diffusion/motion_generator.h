@@ -26,7 +26,7 @@ struct MotionRequest {
 class MotionGenerator {
   public:
     // MODEL_DIR with pae.pfb and diffusion.pfb.
-    static MotionGenerator load(const std::filesystem::path& model_dir);
+    static MotionGenerator load(const std::filesystem::path& model_dir, const ClipSource& clip = {});
     MotionGenerator(DiffusionModel model, phase::PhaseCodec codec);
 
     // One clip [n_frames, D] of raw (de-normalised) features per caption.

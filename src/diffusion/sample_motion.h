@@ -23,6 +23,9 @@ struct SampleMotionRequest {
     double guidance      = 2.5;
     uint64_t seed        = 0;
     int threads          = 0;  // 0: runtime default
+    // A CLIP model: another copy of the archive / vocabulary it was trained with (default: the
+    // paths recorded in the bundle).
+    std::filesystem::path clip_archive, clip_vocab;
     std::function<void(int done, int total)> on_step;
 };
 
