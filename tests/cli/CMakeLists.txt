@@ -1,11 +1,13 @@
 # CLI tests run build/phasefusion as a child process (exit codes, error lines, no partial output).
-pf_add_test_executable(test_cli cli cli_test.cpp cli_import_test.cpp cli_run.cpp)
+pf_add_test_executable(test_cli cli cli_test.cpp cli_import_test.cpp cli_run.cpp resource_bounds_test.cpp
+                       tokenize_bounds_test.cpp)
 add_dependencies(test_cli phasefusion)
 target_sources(test_cli PRIVATE cli_tokenize_test.cpp)
 target_compile_definitions(test_cli PRIVATE PF_PHASEFUSION_EXE="$<TARGET_FILE:phasefusion>")
 target_link_libraries(test_cli PRIVATE pf_io)
 if(PF_WITH_TORCH)
-    target_sources(test_cli PRIVATE train_pae_test.cpp)
+    target_sources(test_cli PRIVATE train_fixture.cpp train_pae_test.cpp train_kill_resume_test.cpp
+                                    sample_bounds_test.cpp)
 endif()
 # encode-text runs on the tiny CLIP archive that tests/fixtures/make_clip_fixture.py builds.
 if(PF_WITH_TORCH)

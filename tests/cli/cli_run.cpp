@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -115,9 +116,11 @@ RunResult finish(Child& c, int timeout_s) {
     for (auto& f : fds)
         if (f.fd >= 0) ::close(f.fd);
     int status = 0;
-    while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
+    rusage usage{};
+    while (::wait4(c.pid, &status, 0, &usage) < 0 && errno == EINTR) {
     }
-    c.pid = -1;
+    c.pid        = -1;
+    r.max_rss_kb = usage.ru_maxrss;
     if (WIFEXITED(status))
         r.exit_code = WEXITSTATUS(status);
     else if (WIFSIGNALED(status))

@@ -12,9 +12,10 @@ namespace phasefusion::test {
 
 struct RunResult {
     std::vector<std::string> args;  // as passed, without the program name
-    int exit_code  = -1;            // WEXITSTATUS, or -1 when the process did not exit normally
-    int signal     = 0;             // the signal that ended it (a crash), 0 if it exited
-    bool timed_out = false;
+    int exit_code   = -1;           // WEXITSTATUS, or -1 when the process did not exit normally
+    int signal      = 0;            // the signal that ended it (a crash), 0 if it exited
+    bool timed_out  = false;
+    long max_rss_kb = 0;  // the child's peak resident set (wait4's ru_maxrss), for memory-bound tests
     std::string out, err;
 
     // "exit 2" / "killed by signal 11", then the command line and stderr, for failure messages.

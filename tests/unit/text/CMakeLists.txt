@@ -3,5 +3,6 @@
 pf_add_test_executable(test_text unit
     clip_golden_test.cpp
     clip_tokenizer_test.cpp
+    prompt_bounds_test.cpp
     text_clean_test.cpp)
 target_link_libraries(test_text PRIVATE pf_text_tokenizer)
