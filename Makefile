@@ -4,7 +4,7 @@ PRESET ?= release
 SHARED ?= ../shared
 DEMO   ?= build/demo
 
-.PHONY: deps build test demo asan format clean
+.PHONY: deps build test demo asan asan-suite format clean
 
 deps:
 	./scripts/install-deps.sh
@@ -13,14 +13,19 @@ build: deps
 	cmake --preset $(PRESET)
 	cmake --build --preset $(PRESET)
 
+# The release suite, then the same tests under ASan + UBSan (the asan preset: torch-free layers and
+# the CLI without the PAE commands, in build-asan/). CI runs exactly this (.ci/run).
 test: build
 	ctest --preset $(PRESET)
+	$(MAKE) --no-print-directory asan-suite
 
 # The main job until a model exists: import real mocap, write features, joints and a BVH back.
 demo: build
 	./scripts/demo.sh $(SHARED) $(DEMO)
 
-asan: deps
+asan: deps asan-suite
+
+asan-suite:
 	cmake --preset asan
 	cmake --build --preset asan
 	ctest --preset asan
