@@ -50,8 +50,9 @@ struct BVHJoint {
 
 // Resource bounds, checked before anything of that size is allocated. Change them per call.
 struct BVHLimits {
-    long max_joints          = 10000;       // ROOT + JOINT + End Site blocks
-    int max_depth            = 1000;        // nesting levels below ROOT (the parser recurses per level)
+    long max_joints = 10000;                // ROOT + JOINT + End Site blocks
+    int max_depth   = 256;                  // nesting levels below ROOT: the parser recurses per level,
+                                            // and under ASan 1000 levels overflowed an 8 MB stack
     long long max_values     = 10'000'000;  // n_frames * n_channels
     long long max_file_bytes = 1LL << 30;   // read_bvh refuses larger files before reading them
 };

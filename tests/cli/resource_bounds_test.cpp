@@ -84,7 +84,7 @@ TEST_F(ResourceBounds, BvhNestedAMillionDeepStopsAtTheDepthLimit) {
         out << "MOTION\nFrames: 1\nFrame Time: 0.05\n0 0 0\n";
     });
     RunResult r = run({"info", bvh.string(), "--json"}, 120);
-    EXPECT_TRUE(is_input_error(r, {bvh.string() + ":", "nested more than 1000 deep"}));
+    EXPECT_TRUE(is_input_error(r, {bvh.string() + ":", "nested more than 256 deep"}));
     EXPECT_EQ(r.signal, 0) << r.describe();
     EXPECT_LT(r.max_rss_kb, file_kb(bvh) + kMarginKB) << r.describe();
 }
