@@ -89,6 +89,19 @@ bool same_training(json a, json b) {
     return a == b;
 }
 
+// A run killed while writing leaves its AtomicFile temporaries (".NAME.tmp-XXXX") behind; the
+// files they were for are intact, so the leftovers of our own files can go.
+void remove_stale_temporaries(const fs::path& model_dir) {
+    for (const auto& e : fs::directory_iterator(model_dir)) {
+        const std::string name = e.path().filename().string();
+        for (const char* own : {kModelFile, kCheckpointFile, kLogFile})
+            if (name.rfind("." + std::string(own) + ".tmp-", 0) == 0) {
+                std::error_code ec;
+                fs::remove(e.path(), ec);
+            }
+    }
+}
+
 double cosine_lr(const PAEConfig& c, int step) {
     double u = std::min(1.0, static_cast<double>(step) / c.steps);
     return c.lr_min + 0.5 * (c.lr_max - c.lr_min) * (1 + std::cos(M_PI * u));
@@ -122,6 +135,7 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
     data::DatasetDir dir(o.data_dir);
     Stats stats = read_stats(dir);
     fs::create_directories(o.model_dir);
+    remove_stale_temporaries(o.model_dir);
     const int D = static_cast<int>(stats.mean.size());
     motion::HmlLayout layout((D - 8) / 12 + 1);
     PF_EXPECT_INPUT(layout.dim == D, (Where{o.data_dir.string(), 0, "Mean.npy"}),

@@ -206,6 +206,9 @@ TEST(TrainKillResume, TrainPaeSurvivesKillsAtRandomMomentsWithExactWeights) {
     }
     EXPECT_EQ(weights(dir / "full" / "pae.pfb"), weights(out / "pae.pfb"));
     EXPECT_EQ(checkpoint_step(out), kSteps);
+    // Temporaries of writes that a kill interrupted are cleared by the next run.
+    for (const auto& e : std::filesystem::directory_iterator(out))
+        EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
 }  // namespace
