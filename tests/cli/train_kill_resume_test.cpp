@@ -167,8 +167,10 @@ TEST(TrainKillResume, TrainPaeSurvivesKillsAtRandomMomentsWithExactWeights) {
         ::kill(child.pid, SIGKILL);  // a finished child is a zombie until finish() reaps it
         RunResult r = finish(child, 120);
         if (r.signal != SIGKILL) {
-            // The run completed before the moment came: nothing more to interrupt.
+            // The run completed before the moment came: nothing more to interrupt. Its final
+            // checkpoint is the one the last run must resume from.
             ASSERT_EQ(r.exit_code, 0) << r.describe();
+            last = checkpoint_step(out);
             break;
         }
         ++n_kills;
