@@ -16,29 +16,13 @@
 #include "core/runtime.h"
 #include "diffusion/diffusion_model.h"
 #include "text/word_vocabulary.h"
+#include "timing.h"
 
 namespace {
 
 using namespace phasefusion::diffusion;
-
-struct Timing {
-    double median_ms = 0, p90_ms = 0, min_ms = 0;
-    int n = 0;
-};
-
-template <typename Fn>
-Timing time_it(Fn&& fn, int reps, bool warm_up) {
-    if (warm_up) fn();
-    std::vector<double> ms;
-    for (int i = 0; i < reps; ++i) {
-        auto t0 = std::chrono::steady_clock::now();
-        fn();
-        ms.push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    }
-    std::sort(ms.begin(), ms.end());
-    return {ms[ms.size() / 2], ms[std::min(ms.size() - 1, (ms.size() * 9) / 10)], ms.front(), reps};
-}
+using phasefusion::bench::time_it;
+using phasefusion::bench::Timing;
 
 }  // namespace
 

@@ -10,6 +10,7 @@
 
 #include "core/runtime.h"
 #include "phase/pae_model.h"
+#include "timing.h"
 
 namespace {
 
@@ -32,16 +33,7 @@ PAEBatch random_batch(const PAEConfig& c, int B, int T, int D) {
 
 template <typename Fn>
 double median_ms(Fn&& fn, int reps) {
-    fn();
-    std::vector<double> ms;
-    for (int i = 0; i < reps; ++i) {
-        auto t0 = std::chrono::steady_clock::now();
-        fn();
-        ms.push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    }
-    std::sort(ms.begin(), ms.end());
-    return ms[ms.size() / 2];
+    return phasefusion::bench::time_it(fn, reps).median_ms;
 }
 
 }  // namespace

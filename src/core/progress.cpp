@@ -20,6 +20,11 @@ ProgressBar::~ProgressBar() {
     if (!finished_ && tty_ && !quiet_ && done_ > 0) std::fputc('\n', stderr);
 }
 
+void ProgressBar::resume_at(int64_t n) {
+    done_before_ = n;
+    done_        = n;
+}
+
 void ProgressBar::advance(int64_t n, const std::string& note) {
     done_ += n;
     note_    = note;
@@ -40,7 +45,7 @@ void ProgressBar::finish() {
 void ProgressBar::draw(bool final) {
     if (quiet_) return;
     double seconds       = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    double rate          = seconds > 0 ? static_cast<double>(done_) / seconds : 0.0;
+    double rate          = seconds > 0 ? static_cast<double>(done_ - done_before_) / seconds : 0.0;
     double eta           = rate > 0 && total_ > done_ ? static_cast<double>(total_ - done_) / rate : 0.0;
     double frac          = total_ > 0 ? static_cast<double>(done_) / static_cast<double>(total_) : 0.0;
     constexpr int kWidth = 28;

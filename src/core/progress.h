@@ -14,14 +14,17 @@ class ProgressBar {
     ~ProgressBar();
 
     void advance(int64_t n = 1, const std::string& note = "");
+    // Marks `n` units as done before this run (a resumed training): they fill the bar but do not
+    // count towards the rate or the ETA.
+    void resume_at(int64_t n);
     void finish();
 
   private:
     void draw(bool final);
 
     std::string label_, unit_, note_;
-    int64_t total_, done_ = 0;
-    bool quiet_, tty_, finished_ = false;
+    int64_t total_, done_ = 0, done_before_ = 0;
+    bool quiet_, tty_, finished_            = false;
     std::chrono::steady_clock::time_point start_, last_draw_;
 };
 

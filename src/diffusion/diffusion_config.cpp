@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <type_traits>
 
+#include "core/config_json.h"
 #include "core/error.h"
 
 namespace phasefusion::diffusion {
@@ -102,40 +103,10 @@ std::string DiffusionConfig::to_json() const {
 }
 
 DiffusionConfig DiffusionConfig::from_json(const std::string& text, const std::string& source) {
-    json j;
-    try {
-        j = json::parse(text);
-    } catch (const json::exception& e) {
-        throw Error(ErrorKind::BadInput, Where{source, 0, ""}, std::string("not valid JSON: ") + e.what());
-    }
-    PF_EXPECT_INPUT(j.is_object(), (Where{source, 0, ""}), "expected a JSON object");
+    const json j = parse_config_object(text, source);
     DiffusionConfig c;
-    std::vector<std::string> known = {"schedule"};
-    visit_fields(c, [&](const char* key, auto& value) {
-        known.emplace_back(key);
-        if (!j.contains(key)) return;
-        using T       = std::decay_t<decltype(value)>;
-        const json& v = j[key];
-        bool ok       = false;
-        if constexpr (std::is_same_v<T, std::string>) {
-            ok = v.is_string();
-        } else if constexpr (std::is_integral_v<T>) {
-            // Integer literals in range only: converting a float or huge literal to int is UB.
-            ok = v.is_number_integer() && !v.is_number_unsigned()
-                     ? v.get<long long>() >= std::numeric_limits<T>::min() &&
-                           v.get<long long>() <= std::numeric_limits<T>::max()
-                     : v.is_number_unsigned() &&
-                           v.get<unsigned long long>() <=
-                               static_cast<unsigned long long>(std::numeric_limits<T>::max());
-        } else {
-            ok = v.is_number() && std::isfinite(v.get<double>());
-        }
-        PF_EXPECT_INPUT(ok, (Where{source, 0, key}), "wrong type or out of range: {}", v.dump());
-        value = v.get<T>();
-    });
-    for (const auto& [key, _] : j.items())
-        PF_EXPECT_INPUT(std::find(known.begin(), known.end(), key) != known.end(), (Where{source, 0, key}),
-                        "unknown config key");
+    read_config_fields(
+        j, c, [](auto& config, auto&& fn) { visit_fields(config, fn); }, {"schedule"}, source);
     if (j.contains("schedule")) {
         std::string s = j["schedule"].is_string() ? j["schedule"].get<std::string>() : "";
         PF_EXPECT_INPUT(s == "cosine" || s == "linear", (Where{source, 0, "schedule"}),

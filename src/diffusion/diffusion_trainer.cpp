@@ -13,10 +13,12 @@
 #include "core/log.h"
 #include "core/progress.h"
 #include "core/runtime.h"
+#include "core/training_resume.h"
 #include "data/dataset_dir.h"
 #include "diffusion/diffusion_data.h"
 #include "diffusion/diffusion_model.h"
 #include "io/bundle_file.h"
+#include "phase/adam_state.h"
 #include "phase/pae_model_file.h"
 #include "phase/phase_codec.h"
 #include "text/word_vocabulary.h"
@@ -137,21 +139,7 @@ double validate(DiffusionModel& m, const Step& step, const DiffusionData& val, c
 
 double learning_rate(const DiffusionConfig& c, int step) {
     if (step < c.warmup_steps) return c.lr_max * (step + 1) / c.warmup_steps;
-    double u = std::min(1.0, static_cast<double>(step) / c.steps);
-    return c.lr_min + 0.5 * (c.lr_max - c.lr_min) * (1 + std::cos(M_PI * u));
-}
-
-std::string adam_key(const torch::Tensor& p) {
-    return c10::guts::to_string(p.unsafeGetTensorImpl());
-}
-
-// Fields that change how long or on how many threads a run goes, not what it computes.
-bool same_training(json a, json b) {
-    for (const char* key : {"time_budget_s", "threads", "validate_every", "checkpoint_every"}) {
-        a.erase(key);
-        b.erase(key);
-    }
-    return a == b;
+    return cosine_decay(c.lr_max, c.lr_min, step, c.steps);
 }
 
 }  // namespace
@@ -166,6 +154,7 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
         fs::exists(pae_path), (Where{pae_path.string(), 0, ""}),
         "no PAE in the model folder; run 'phasefusion train-pae --out {}' or copy a pae.pfb there",
         o.model_dir.string());
+    remove_stale_temporaries(o.model_dir, {kDiffusionModelFile, kDiffusionCheckpointFile, kDiffusionLogFile});
     phase::PhaseCodec codec = phase::PhaseCodec::load(pae_path);
     const int M = codec.n_phases(), D = codec.feature_dim();
 
@@ -211,17 +200,8 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
             "use the same --config");
         load_diffusion_weights(checkpoint, m);
         json t = j["training"];
-        for (size_t i = 0; i < params.size(); ++i) {
-            std::string base = "optimizer." + std::to_string(i);
-            if (!r.has(base + ".exp_avg")) continue;
-            auto st = std::make_unique<torch::optim::AdamWParamState>();
-            st->exp_avg(torch::zeros_like(params[i]));
-            st->exp_avg_sq(torch::zeros_like(params[i]));
-            phase::load_tensor(r, base + ".exp_avg", st->exp_avg());
-            phase::load_tensor(r, base + ".exp_avg_sq", st->exp_avg_sq());
-            st->step(t["step"].get<int64_t>());
-            optimizer.state()[adam_key(params[i])] = std::move(st);
-        }
+        phase::restore_adam_moments<torch::optim::AdamWParamState>(r, optimizer, params,
+                                                                   t["step"].get<int64_t>());
         step                 = t["step"].get<int>();
         elapsed_before       = t["seconds"].get<double>();
         log_lines            = t.value("log", json::array());
@@ -235,14 +215,7 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
                              {"n_train_samples", train.size()}};
     auto save             = [&](const fs::path& path, double seconds, bool with_optimizer, double val_loss) {
         std::vector<std::pair<std::string, torch::Tensor>> opt;
-        if (with_optimizer)
-            for (size_t i = 0; i < params.size(); ++i) {
-                auto it = optimizer.state().find(adam_key(params[i]));
-                if (it == optimizer.state().end()) continue;
-                auto& st = static_cast<torch::optim::AdamWParamState&>(*it->second);
-                opt.emplace_back("optimizer." + std::to_string(i) + ".exp_avg", st.exp_avg());
-                opt.emplace_back("optimizer." + std::to_string(i) + ".exp_avg_sq", st.exp_avg_sq());
-            }
+        if (with_optimizer) opt = phase::adam_moments<torch::optim::AdamWParamState>(optimizer, params);
         json t = provenance;
         t.update({{"step", step}, {"seconds", seconds}, {"log", log_lines}});
         if (val_loss >= 0) t["val_loss"] = val_loss;
@@ -256,7 +229,7 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
     ProgressBar bar("train-diffusion", c.steps, "it", o.quiet);
-    bar.advance(step);
+    bar.resume_at(step);
     double ema = 0, ema_latent = 0, ema_motion = 0;
     m.net->train();
     while (step < c.steps) {
@@ -292,11 +265,7 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
                                  {"val_loss", v},
                                  {"lr", learning_rate(c, step)}});
             summary.val_loss = v;
-            write_file_atomic(o.model_dir / kDiffusionLogFile, [&] {
-                std::string s;
-                for (const auto& line : log_lines) s += line.dump() + "\n";
-                return s;
-            }());
+            write_jsonl_atomic(o.model_dir / kDiffusionLogFile, log_lines);
         }
         if (step % c.checkpoint_every == 0) save(checkpoint, now_s(), true, -1);
     }

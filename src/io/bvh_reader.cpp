@@ -43,27 +43,48 @@ struct Token {
     long line;
 };
 
-// The text split into lines (\n or \r\n; a stray \r counts as blank space). Files with bare \r
-// line ends (classic Mac) are split on \r instead.
+// The text as lines (\n or \r\n; a stray \r counts as blank space). Files with bare \r line
+// ends (classic Mac) are split on \r instead. Lines are found by a forward cursor rather than an
+// index: an index costs 16 bytes per line, 16 GiB for a 1 GiB file of line ends, while the
+// parser only ever moves forward (or back to a line it just read, for a message).
 class Lines {
   public:
-    explicit Lines(std::string_view text) {
-        const char eol =
-            text.find('\n') == std::string_view::npos && text.find('\r') != std::string_view::npos ? '\r'
-                                                                                                   : '\n';
-        size_t start = 0;
-        while (start < text.size()) {
-            size_t end = text.find(eol, start);
-            if (end == std::string_view::npos) end = text.size();
-            lines_.push_back(text.substr(start, end - start));
-            start = end + 1;
-        }
+    explicit Lines(std::string_view text) : text_(text) {
+        eol_   = text.find('\n') == std::string_view::npos && text.find('\r') != std::string_view::npos ? '\r'
+                                                                                                        : '\n';
+        count_ = static_cast<long>(std::count(text.begin(), text.end(), eol_)) +
+                 (!text.empty() && text.back() != eol_ ? 1 : 0);
     }
-    long count() const { return static_cast<long>(lines_.size()); }
-    std::string_view at(long line) const { return lines_[line - 1]; }  // 1-based
+    long count() const { return count_; }
+    std::string_view at(long line) const {  // 1-based, <= count()
+        if (line < cursor_line_) {
+            cursor_line_ = 1;
+            cursor_pos_  = 0;
+            cursor_end_  = std::string_view::npos;
+        }
+        while (cursor_line_ < line) {
+            cursor_pos_ = end_of(cursor_pos_) + 1;
+            cursor_end_ = std::string_view::npos;
+            ++cursor_line_;
+        }
+        if (cursor_pos_ > text_.size()) return {};
+        if (cursor_end_ == std::string_view::npos) cursor_end_ = end_of(cursor_pos_);
+        return text_.substr(cursor_pos_, cursor_end_ - cursor_pos_);
+    }
 
   private:
-    std::vector<std::string_view> lines_;
+    size_t end_of(size_t start) const {
+        if (cursor_end_ != std::string_view::npos && start == cursor_pos_) return cursor_end_;
+        size_t end = text_.find(eol_, start);
+        return end == std::string_view::npos ? text_.size() : end;
+    }
+
+    std::string_view text_;
+    char eol_                  = '\n';
+    long count_                = 0;
+    mutable long cursor_line_  = 1;  // the cursor is at the start of this line
+    mutable size_t cursor_pos_ = 0;
+    mutable size_t cursor_end_ = std::string_view::npos;  // its end, once found
 };
 
 std::vector<std::string_view> split_words(std::string_view line) {

@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "io/cairo_canvas.h"
 
 namespace phasefusion::io {
 
@@ -29,18 +30,6 @@ constexpr std::array<Rgb, 9> kViridis = {{{68, 1, 84},
                                           {92, 200, 99},
                                           {170, 220, 50},
                                           {253, 231, 37}}};
-
-struct SurfaceDeleter {
-    void operator()(cairo_surface_t* s) const { cairo_surface_destroy(s); }
-};
-struct ContextDeleter {
-    void operator()(cairo_t* c) const { cairo_destroy(c); }
-};
-
-cairo_status_t append_to_string(void* closure, const unsigned char* data, unsigned int length) {
-    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-    return CAIRO_STATUS_SUCCESS;
-}
 
 void set_rgb(cairo_t* cr, Rgb c) {
     cairo_set_source_rgb(cr, c.r / 255.0, c.g / 255.0, c.b / 255.0);
@@ -108,20 +97,14 @@ void write_distance_plot(const std::filesystem::path& path, const std::vector<do
     const double lo = *lo_it, hi = *hi_it;
     const double range = hi - lo;
 
-    std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface(
-        cairo_image_surface_create(CAIRO_FORMAT_RGB24, layout.width, layout.height));
-    PF_CHECK(cairo_surface_status(surface.get()) == CAIRO_STATUS_SUCCESS, "cairo surface {}x{}: {}",
-             layout.width, layout.height, cairo_status_to_string(cairo_surface_status(surface.get())));
-    std::unique_ptr<cairo_t, ContextDeleter> context(cairo_create(surface.get()));
-    cairo_t* cr = context.get();
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
+    CairoCanvas canvas(layout.width, layout.height);
+    cairo_t* cr = canvas.cr();
 
     // The heatmap goes straight into the pixels, so every cell has exactly its colour (no
     // antialiasing or filtering between cells).
-    cairo_surface_flush(surface.get());
-    unsigned char* data = cairo_image_surface_get_data(surface.get());
-    const int stride    = cairo_image_surface_get_stride(surface.get());
+    cairo_surface_flush(canvas.surface());
+    unsigned char* data = cairo_image_surface_get_data(canvas.surface());
+    const int stride    = cairo_image_surface_get_stride(canvas.surface());
     for (int i = 0; i < n_frames; ++i)
         for (int py = 0; py < layout.cell; ++py) {
             auto* row = reinterpret_cast<std::uint32_t*>(
@@ -134,7 +117,7 @@ void write_distance_plot(const std::filesystem::path& path, const std::vector<do
                 std::fill_n(row + layout.heatmap_x + j * layout.cell, layout.cell, pixel);
             }
         }
-    cairo_surface_mark_dirty(surface.get());
+    cairo_surface_mark_dirty(canvas.surface());
 
     const double map_size = static_cast<double>(n_frames) * layout.cell;
     const double x0 = layout.heatmap_x, y0 = layout.heatmap_y;
@@ -199,16 +182,7 @@ void write_distance_plot(const std::filesystem::path& path, const std::vector<do
         cairo_show_text(cr, std::to_string(i + 1).c_str());
     }
 
-    const cairo_status_t status = cairo_status(cr);
-    PF_EXPECT_INPUT(status != CAIRO_STATUS_INVALID_STRING, (Where{path.string(), 0, "title"}),
-                    "not valid UTF-8");
-    PF_CHECK(status == CAIRO_STATUS_SUCCESS, "cairo drawing: {}", cairo_status_to_string(status));
-    cairo_surface_flush(surface.get());
-
-    std::string png;
-    const cairo_status_t written = cairo_surface_write_to_png_stream(surface.get(), append_to_string, &png);
-    PF_CHECK(written == CAIRO_STATUS_SUCCESS, "cairo PNG encoding: {}", cairo_status_to_string(written));
-    write_file_atomic(path, png);
+    canvas.write_png(path, "title");
 }
 
 }  // namespace phasefusion::io

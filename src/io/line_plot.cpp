@@ -10,24 +10,9 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "io/cairo_canvas.h"
 
 namespace phasefusion::io {
-
-namespace {
-
-struct SurfaceDeleter {
-    void operator()(cairo_surface_t* s) const { cairo_surface_destroy(s); }
-};
-struct ContextDeleter {
-    void operator()(cairo_t* c) const { cairo_destroy(c); }
-};
-
-cairo_status_t append_to_string(void* closure, const unsigned char* data, unsigned int length) {
-    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-    return CAIRO_STATUS_SUCCESS;
-}
-
-}  // namespace
 
 void write_line_plot(const std::filesystem::path& path, const std::vector<LineSeries>& series,
                      const std::string& title, const std::string& x_label, const std::string& y_label,
@@ -54,14 +39,8 @@ void write_line_plot(const std::filesystem::path& path, const std::vector<LineSe
     const double pad = 0.05 * (y_hi - y_lo);
     y_lo -= pad, y_hi += pad;
 
-    std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface(
-        cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height));
-    PF_CHECK(cairo_surface_status(surface.get()) == CAIRO_STATUS_SUCCESS, "cairo surface {}x{}", width,
-             height);
-    std::unique_ptr<cairo_t, ContextDeleter> context(cairo_create(surface.get()));
-    cairo_t* cr = context.get();
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
+    CairoCanvas canvas(width, height);
+    cairo_t* cr = canvas.cr();
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
 
     const double left = 80, right = 20, top = 40, bottom = 55;
@@ -145,15 +124,7 @@ void write_line_plot(const std::filesystem::path& path, const std::vector<LineSe
         ly += 18;
     }
 
-    const cairo_status_t status = cairo_status(cr);
-    PF_EXPECT_INPUT(status != CAIRO_STATUS_INVALID_STRING, (Where{path.string(), 0, "labels"}),
-                    "not valid UTF-8");
-    PF_CHECK(status == CAIRO_STATUS_SUCCESS, "cairo drawing: {}", cairo_status_to_string(status));
-    cairo_surface_flush(surface.get());
-    std::string png;
-    const cairo_status_t written = cairo_surface_write_to_png_stream(surface.get(), append_to_string, &png);
-    PF_CHECK(written == CAIRO_STATUS_SUCCESS, "cairo PNG encoding: {}", cairo_status_to_string(written));
-    write_file_atomic(path, png);
+    canvas.write_png(path, "labels");
 }
 
 }  // namespace phasefusion::io

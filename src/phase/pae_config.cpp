@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <type_traits>
 
+#include "core/config_json.h"
 #include "core/error.h"
 
 namespace phasefusion::phase {
@@ -86,40 +87,10 @@ std::string PAEConfig::to_json() const {
 }
 
 PAEConfig PAEConfig::from_json(const std::string& text, const std::string& source) {
-    json j;
-    try {
-        j = json::parse(text);
-    } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
-        throw Error(ErrorKind::BadInput, Where{source, 0, ""}, std::string("not valid JSON: ") + e.what());
-    }
-    PF_EXPECT_INPUT(j.is_object(), (Where{source, 0, ""}), "expected a JSON object");
+    const json j = parse_config_object(text, source);
     PAEConfig c;
-    std::vector<std::string> known = {"kind"};
-    visit_fields(c, [&](const char* key, auto& value) {
-        known.emplace_back(key);
-        if (!j.contains(key)) return;
-        using T       = std::decay_t<decltype(value)>;
-        const json& v = j[key];
-        bool ok       = false;
-        if constexpr (std::is_same_v<T, bool>) {
-            ok = v.is_boolean();
-        } else if constexpr (std::is_integral_v<T>) {
-            // Only integer literals in range: nlohmann stores 1e10 or a 40-digit literal as a float,
-            // and converting that to int is undefined behaviour (found by fuzz_config).
-            ok = v.is_number_integer() && v.get<long long>() >= std::numeric_limits<T>::min() &&
-                 v.get<long long>() <= std::numeric_limits<T>::max() &&
-                 !(v.is_number_unsigned() &&
-                   v.get<unsigned long long>() >
-                       static_cast<unsigned long long>(std::numeric_limits<T>::max()));
-        } else {
-            ok = v.is_number() && std::isfinite(v.get<double>());
-        }
-        PF_EXPECT_INPUT(ok, (Where{source, 0, key}), "wrong type or out of range: {}", v.dump());
-        value = v.get<T>();
-    });
-    for (const auto& [key, _] : j.items())
-        PF_EXPECT_INPUT(std::find(known.begin(), known.end(), key) != known.end(), (Where{source, 0, key}),
-                        "unknown config key");
+    read_config_fields(
+        j, c, [](auto& config, auto&& fn) { visit_fields(config, fn); }, {"kind"}, source);
     if (j.contains("kind")) {
         std::string kind = j["kind"].is_string() ? j["kind"].get<std::string>() : "";
         PF_EXPECT_INPUT(kind == "periodic" || kind == "deepphase", (Where{source, 0, "kind"}),

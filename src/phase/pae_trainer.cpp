@@ -13,9 +13,11 @@
 #include "core/log.h"
 #include "core/progress.h"
 #include "core/runtime.h"
+#include "core/training_resume.h"
 #include "data/dataset_dir.h"
 #include "io/bundle_file.h"
 #include "motion/hml_layout.h"
+#include "phase/adam_state.h"
 #include "phase/pae_data.h"
 #include "phase/pae_model.h"
 #include "phase/pae_model_file.h"
@@ -74,37 +76,8 @@ Stats read_stats(const data::DatasetDir& dir) {
     return s;
 }
 
-// libtorch keys optimiser state by the parameter's TensorImpl address, printed.
-std::string adam_key(const torch::Tensor& p) {
-    return c10::guts::to_string(p.unsafeGetTensorImpl());
-}
-
-// Fields that change how long or on how many threads a run goes, not what it computes; a resumed
-// run may change them (for example to extend the time budget).
-bool same_training(json a, json b) {
-    for (const char* key : {"time_budget_s", "threads", "validate_every", "checkpoint_every"}) {
-        a.erase(key);
-        b.erase(key);
-    }
-    return a == b;
-}
-
-// A run killed while writing leaves its AtomicFile temporaries (".NAME.tmp-XXXX") behind; the
-// files they were for are intact, so the leftovers of our own files can go.
-void remove_stale_temporaries(const fs::path& model_dir) {
-    for (const auto& e : fs::directory_iterator(model_dir)) {
-        const std::string name = e.path().filename().string();
-        for (const char* own : {kModelFile, kCheckpointFile, kLogFile})
-            if (name.rfind("." + std::string(own) + ".tmp-", 0) == 0) {
-                std::error_code ec;
-                fs::remove(e.path(), ec);
-            }
-    }
-}
-
 double cosine_lr(const PAEConfig& c, int step) {
-    double u = std::min(1.0, static_cast<double>(step) / c.steps);
-    return c.lr_min + 0.5 * (c.lr_max - c.lr_min) * (1 + std::cos(M_PI * u));
+    return cosine_decay(c.lr_max, c.lr_min, step, c.steps);
 }
 
 double validate(MotionAutoencoderImpl& model, const PAEData& val, const torch::Tensor& mean,
@@ -135,7 +108,7 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
     data::DatasetDir dir(o.data_dir);
     Stats stats = read_stats(dir);
     fs::create_directories(o.model_dir);
-    remove_stale_temporaries(o.model_dir);
+    remove_stale_temporaries(o.model_dir, {kModelFile, kCheckpointFile, kLogFile});
     const int D = static_cast<int>(stats.mean.size());
     motion::HmlLayout layout((D - 8) / 12 + 1);
     PF_EXPECT_INPUT(layout.dim == D, (Where{o.data_dir.string(), 0, "Mean.npy"}),
@@ -168,18 +141,8 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
             "the checkpoint was trained with another configuration; pass --restart to start over or "
             "use the same --config");
         for (auto& p : model->named_parameters()) load_tensor(r, "pae." + p.key(), p.value());
-        auto params = model->parameters();
-        for (size_t i = 0; i < params.size(); ++i) {
-            std::string base = "optimizer." + std::to_string(i);
-            if (!r.has(base + ".exp_avg")) continue;
-            auto st = std::make_unique<torch::optim::AdamParamState>();
-            st->exp_avg(torch::zeros_like(params[i]));
-            st->exp_avg_sq(torch::zeros_like(params[i]));
-            load_tensor(r, base + ".exp_avg", st->exp_avg());
-            load_tensor(r, base + ".exp_avg_sq", st->exp_avg_sq());
-            st->step(j["training"]["step"].get<int64_t>());
-            optimizer.state()[adam_key(params[i])] = std::move(st);
-        }
+        restore_adam_moments<torch::optim::AdamParamState>(r, optimizer, model->parameters(),
+                                                           j["training"]["step"].get<int64_t>());
         step                 = j["training"]["step"].get<int>();
         elapsed_before       = j["training"]["seconds"].get<double>();
         log_lines            = j["training"].value("log", json::array());
@@ -188,15 +151,7 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
     }
 
     auto save_checkpoint = [&](double seconds) {
-        std::vector<std::pair<std::string, torch::Tensor>> opt;
-        auto params = model->parameters();
-        for (size_t i = 0; i < params.size(); ++i) {
-            auto it = optimizer.state().find(adam_key(params[i]));
-            if (it == optimizer.state().end()) continue;
-            auto& st = static_cast<torch::optim::AdamParamState&>(*it->second);
-            opt.emplace_back("optimizer." + std::to_string(i) + ".exp_avg", st.exp_avg());
-            opt.emplace_back("optimizer." + std::to_string(i) + ".exp_avg_sq", st.exp_avg_sq());
-        }
+        auto opt = adam_moments<torch::optim::AdamParamState>(optimizer, model->parameters());
         write_pae_model(checkpoint, *model, c, stats.mean, stats.std,
                         json{{"step", step}, {"seconds", seconds}, {"log", log_lines}}.dump(), opt);
     };
@@ -207,7 +162,7 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
     ProgressBar bar("train-pae", c.steps, "it", o.quiet);
-    bar.advance(step);
+    bar.resume_at(step);
     double ema = 0;
     model->train();
     while (step < c.steps) {
@@ -234,11 +189,7 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
                                  {"val_loss", v},
                                  {"lr", cosine_lr(c, step)}});
             summary.val_loss = v;
-            write_file_atomic(o.model_dir / kLogFile, [&] {
-                std::string s;
-                for (const auto& line : log_lines) s += line.dump() + "\n";
-                return s;
-            }());
+            write_jsonl_atomic(o.model_dir / kLogFile, log_lines);
         }
         if (step % c.checkpoint_every == 0) save_checkpoint(now_s());
     }

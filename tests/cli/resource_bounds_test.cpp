@@ -68,10 +68,9 @@ TEST_F(ResourceBounds, BvhWithAMillionSiblingJointsStopsAtTheJointLimit) {
     EXPECT_TRUE(
         is_input_error(r, {bvh.string() + ":" + std::to_string(6 + 5 * 9999), "more than 10000 joints"}));
     EXPECT_TRUE(r.out.empty()) << r.describe();
-    // Measured: 359 MB for this 73 MB file. read_bvh keeps the text and a 16-byte view per line
-    // (5 M lines here, in a vector that grows by doubling), so memory is linear in the file's size
-    // (bounded through BVHLimits::max_file_bytes), never in the joints it declares.
-    EXPECT_LT(r.max_rss_kb, 6 * file_kb(bvh) + kMarginKB) << r.describe();
+    // read_bvh keeps the text and the joints it accepted (at most BVHLimits::max_joints), never
+    // anything per joint it only declares.
+    EXPECT_LT(r.max_rss_kb, file_kb(bvh) + kMarginKB) << r.describe();
 }
 
 TEST_F(ResourceBounds, BvhNestedAMillionDeepStopsAtTheDepthLimit) {
@@ -145,6 +144,23 @@ TEST_F(ResourceBounds, BvhWithAMillionFramesUnderTheLimitIsReadInBoundedMemory) 
     });
     r = run({"info", bvh.string(), "--json"}, 120);
     EXPECT_TRUE(is_input_error(r, {bvh.string() + ":"}));
+    EXPECT_LT(r.max_rss_kb, file_kb(bvh) + kMarginKB) << r.describe();
+}
+
+TEST_F(ResourceBounds, BvhOfAHundredMillionBlankLinesIsReadInMemoryNearItsSize) {
+    // 10^8 blank lines between two frames (100 MB): an index of the lines would cost 16 bytes each,
+    // 1.6 GB; the reader walks them instead and keeps only the text.
+    fs::path bvh = dir_ / "blank_lines.bvh";
+    stream_to(bvh, [](std::ofstream& out) {
+        two_joint_hierarchy(out);
+        out << "MOTION\nFrames: 2\nFrame Time: 0.05\n0 0 0 0 0 0 0 0 0\n";
+        const std::string blanks(1 << 20, '\n');
+        for (int k = 0; k < 100 * kMillion / (1 << 20); ++k) out << blanks;
+        out << "1 2 3 4 5 6 7 8 9\n";
+    });
+    RunResult r = run({"info", bvh.string(), "--json"}, 120);
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    EXPECT_EQ(nlohmann::json::parse(r.out)["frames"].get<long>(), 2);
     EXPECT_LT(r.max_rss_kb, file_kb(bvh) + kMarginKB) << r.describe();
 }
 

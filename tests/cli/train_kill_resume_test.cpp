@@ -1,4 +1,5 @@
-// Crash safety of training (issue 6): train-pae killed with SIGKILL at pseudo-random moments,
+// Crash safety of training (issue 6): train-pae and train-diffusion killed with SIGKILL at
+// pseudo-random moments,
 // some of them inside a checkpoint write, and started again each time. After every kill the
 // checkpoint is whole (it opens with its checksums) and never older than the one before; every
 // restart resumes from it, never from step 0; and the run that finally completes has exactly the
@@ -17,6 +18,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
@@ -75,10 +78,10 @@ std::vector<KillMoment> kill_schedule(uint32_t seed, int n_moments, int max_dela
     return moments;
 }
 
-// Watches a model folder for checkpoint writes.
+// Watches a model folder for the writes of one checkpoint file.
 class CheckpointWatch {
   public:
-    explicit CheckpointWatch(const fs::path& dir) {
+    CheckpointWatch(const fs::path& dir, std::string checkpoint) : checkpoint_(std::move(checkpoint)) {
         fd_ = ::inotify_init1(IN_CLOEXEC | IN_NONBLOCK);
         EXPECT_GE(fd_, 0) << "inotify_init1";
         EXPECT_GE(::inotify_add_watch(fd_, dir.c_str(), IN_CREATE | IN_MOVED_TO), 0) << "inotify_add_watch";
@@ -107,8 +110,8 @@ class CheckpointWatch {
                 at += static_cast<ssize_t>(sizeof(inotify_event) + e->len);
                 std::string name = e->len > 0 ? e->name : "";
                 bool match       = kind == KillMoment::Kind::AtCheckpointCreate
-                                       ? (e->mask & IN_CREATE) && name.rfind(".checkpoint.pfb.tmp", 0) == 0
-                                       : (e->mask & IN_MOVED_TO) && name == "checkpoint.pfb";
+                                       ? (e->mask & IN_CREATE) && name.rfind("." + checkpoint_ + ".tmp", 0) == 0
+                                       : (e->mask & IN_MOVED_TO) && name == checkpoint_;
                 if (match && seen++ == n) return true;
             }
         }
@@ -116,13 +119,13 @@ class CheckpointWatch {
     }
 
   private:
+    std::string checkpoint_;
     int fd_ = -1;
 };
 
 // The step the checkpoint holds; fails the test when the file does not open (framing, header or
 // checksum broken).
-std::optional<int> checkpoint_step(const fs::path& model_dir) {
-    fs::path file = model_dir / "checkpoint.pfb";
+std::optional<int> checkpoint_step(const fs::path& file) {
     if (!fs::exists(file)) return std::nullopt;
     try {
         auto r = io::BundleReader::open(file);
@@ -140,25 +143,30 @@ std::optional<int> resumed_from(const std::string& err) {
     return std::nullopt;
 }
 
-TEST(TrainKillResume, TrainPaeSurvivesKillsAtRandomMomentsWithExactWeights) {
-    constexpr int kSteps = 200, kCheckpointEvery = 10;
-    TempDir dir;
-    auto config = tiny_config(dir, kSteps, kCheckpointEvery);
+// One training command under test: its command line for a model folder, the files it writes
+// there, and how to read the weights that must match bit for bit.
+struct Training {
+    std::function<std::vector<std::string>(const fs::path& out)> args;
+    std::string checkpoint, model;
+    std::function<std::map<std::string, std::string>(const fs::path& file)> weights;
+    int steps, checkpoint_every;
+};
 
-    auto t0   = std::chrono::steady_clock::now();
-    auto full = run(train_args(dir / "full", config), 300);
-    ASSERT_EQ(full.exit_code, 0) << full.describe();
+// `full` and `out` are model folders ready for the command (empty, or holding what it needs).
+void survives_kills_at_random_moments(const Training& t, const fs::path& full, const fs::path& out,
+                                      uint32_t seed) {
+    auto t0       = std::chrono::steady_clock::now();
+    auto full_run = run(t.args(full), 300);
+    ASSERT_EQ(full_run.exit_code, 0) << full_run.describe();
     const int full_ms = static_cast<int>(
         std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0).count());
 
-    fs::path out = dir / "killed";
-    fs::create_directories(out);
     std::optional<int> last;  // the checkpoint's step after the previous kill
     int n_kills = 0, n_with_checkpoint = 0;
-    for (const KillMoment& moment : kill_schedule(20261214u, 8, full_ms / 2)) {
+    for (const KillMoment& moment : kill_schedule(seed, 8, full_ms / 2)) {
         SCOPED_TRACE("kill " + moment.describe());
-        CheckpointWatch watch(out);
-        Child child   = start(train_args(out, config));
+        CheckpointWatch watch(out, t.checkpoint);
+        Child child   = start(t.args(out));
         auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
         if (moment.kind == KillMoment::Kind::AfterDelay)
             std::this_thread::sleep_for(std::chrono::milliseconds(moment.value));
@@ -170,7 +178,7 @@ TEST(TrainKillResume, TrainPaeSurvivesKillsAtRandomMomentsWithExactWeights) {
             // The run completed before the moment came: nothing more to interrupt. Its final
             // checkpoint is the one the last run must resume from.
             ASSERT_EQ(r.exit_code, 0) << r.describe();
-            last = checkpoint_step(out);
+            last = checkpoint_step(out / t.checkpoint);
             break;
         }
         ++n_kills;
@@ -178,16 +186,16 @@ TEST(TrainKillResume, TrainPaeSurvivesKillsAtRandomMomentsWithExactWeights) {
             ASSERT_TRUE(last.has_value()) << "resumed without a checkpoint: " << r.err;
             EXPECT_EQ(*from, *last) << r.err;
         }
-        EXPECT_FALSE(fs::exists(out / "pae.pfb") && !fs::exists(out / "checkpoint.pfb"));
-        std::optional<int> now = checkpoint_step(out);
+        EXPECT_FALSE(fs::exists(out / t.model) && !fs::exists(out / t.checkpoint));
+        std::optional<int> now = checkpoint_step(out / t.checkpoint);
         if (last) {
             ASSERT_TRUE(now.has_value()) << "a kill removed the checkpoint";
             EXPECT_GE(*now, *last) << "the checkpoint went back in time";
         }
         if (now) {
             EXPECT_GT(*now, 0);
-            EXPECT_LE(*now, kSteps);
-            EXPECT_EQ(*now % kCheckpointEvery == 0 || *now == kSteps, true) << *now;
+            EXPECT_LE(*now, t.steps);
+            EXPECT_EQ(*now % t.checkpoint_every == 0 || *now == t.steps, true) << *now;
             ++n_with_checkpoint;
         }
         std::printf(
@@ -200,17 +208,43 @@ TEST(TrainKillResume, TrainPaeSurvivesKillsAtRandomMomentsWithExactWeights) {
     EXPECT_GE(n_kills, 4);
     EXPECT_GE(n_with_checkpoint, 3);
 
-    auto rest = run(train_args(out, config), 300);
+    auto rest = run(t.args(out), 300);
     ASSERT_EQ(rest.exit_code, 0) << rest.describe();
     if (last) {
         EXPECT_EQ(resumed_from(rest.err), last) << rest.err;
         EXPECT_NE(rest.err.find("resumed from " + std::to_string(*last)), std::string::npos) << rest.err;
     }
-    EXPECT_EQ(weights(dir / "full" / "pae.pfb"), weights(out / "pae.pfb"));
-    EXPECT_EQ(checkpoint_step(out), kSteps);
+    EXPECT_EQ(t.weights(full / t.model), t.weights(out / t.model));
+    EXPECT_EQ(checkpoint_step(out / t.checkpoint), t.steps);
     // Temporaries of writes that a kill interrupted are cleared by the next run.
-    for (const auto& e : std::filesystem::directory_iterator(out))
+    for (const auto& e : fs::directory_iterator(out))
         EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+TEST(TrainKillResume, TrainPaeSurvivesKillsAtRandomMomentsWithExactWeights) {
+    TempDir dir;
+    const fs::path config = tiny_config(dir, 200, 10);
+    Training t{[&](const fs::path& out) { return train_args(out, config); },
+               "checkpoint.pfb",
+               "pae.pfb",
+               weights,
+               200,
+               10};
+    fs::create_directories(dir / "killed");
+    survives_kills_at_random_moments(t, dir / "full", dir / "killed", 20261214u);
+}
+
+TEST(TrainKillResume, TrainDiffusionSurvivesKillsAtRandomMomentsWithExactWeights) {
+    TempDir dir;
+    const fs::path config = tiny_diffusion_config(dir, 200, 32, 10);
+    Training t{[&](const fs::path& out) { return train_diffusion_args(out, config); },
+               "diffusion_checkpoint.pfb",
+               "diffusion.pfb",
+               diffusion_weights,
+               200,
+               10};
+    survives_kills_at_random_moments(t, diffusion_model_dir(dir, "full"), diffusion_model_dir(dir, "killed"),
+                                     20261215u);
 }
 
 }  // namespace
