@@ -44,7 +44,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         fuzz::fail("tokenize: start/end tokens");
     for (int id : ids)
         if (id < 0 || id >= tok.vocab_size()) fuzz::fail("tokenize: id outside the vocabulary");
-    // The cleaned text is stripped with single spaces, and the pre-tokenizer covers all of it.
+    // The cleaned text is stripped with single spaces, and the pre-tokenizer covers all of it
+    // but its spaces and U+0345.
     const std::u32string clean = text::clip_clean_text(text);
     if (!clean.empty() && (clean.front() == U' ' || clean.back() == U' ')) fuzz::fail("clean: not stripped");
     if (clean.find(U"  ") != std::u32string::npos) fuzz::fail("clean: double space");
@@ -57,8 +58,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         if (utf8.size() >= 32 && utf8.size() <= 1024 && tok.encode_word(utf8) != tok.encode_word(utf8, true))
             fuzz::fail("encode_word: heap merge differs from the reference loop");
     }
+    // U+0345 is the one code point CLIP's IGNORECASE pattern matches with no alternative, so
+    // findall skips it like whitespace (measured against Python's regex module).
     for (char32_t c : clean)
-        if (!text::is_regex_space(c)) unspaced.push_back(c);
+        if (!text::is_regex_space(c) && c != 0x0345) unspaced.push_back(c);
     if (joined != unspaced) fuzz::fail("pretokenize: pieces do not cover the text");
 
     // Special ids inside the sequence only where the cleaned text spells the special tokens.
