@@ -34,7 +34,8 @@ pf_fuzz_target(tsv LIBS pf_io)
 pf_fuzz_target(rigmap LIBS pf_io)
 pf_fuzz_target(bundle LIBS pf_io)
 # pf_phase (which owns pae_config.cpp) needs libtorch; the config code itself is torch-free.
-pf_fuzz_target(config ${PROJECT_SOURCE_DIR}/src/phase/pae_config.cpp LIBS pf_phase_signal)
+pf_fuzz_target(config ${PROJECT_SOURCE_DIR}/src/phase/pae_config.cpp
+               ${PROJECT_SOURCE_DIR}/src/diffusion/diffusion_config.cpp LIBS pf_phase_signal)
 # The CLIP tokenizer on arbitrary text; it needs the real vocabulary from ../shared.
 pf_fuzz_target(tokenizer LIBS pf_text_tokenizer)
 target_compile_definitions(fuzz_tokenizer PRIVATE

@@ -27,7 +27,8 @@ pf_fuzz_replay(texts LIBS pf_data)
 pf_fuzz_replay(tsv LIBS pf_io)
 pf_fuzz_replay(rigmap LIBS pf_io)
 pf_fuzz_replay(bundle LIBS pf_io)
-pf_fuzz_replay(config ${PROJECT_SOURCE_DIR}/src/phase/pae_config.cpp LIBS pf_phase_signal)
+pf_fuzz_replay(config ${PROJECT_SOURCE_DIR}/src/phase/pae_config.cpp
+               ${PROJECT_SOURCE_DIR}/src/diffusion/diffusion_config.cpp LIBS pf_phase_signal)
 pf_fuzz_replay(tokenizer LIBS pf_text_tokenizer)
 if(TARGET replay_tokenizer)
     target_compile_definitions(replay_tokenizer
