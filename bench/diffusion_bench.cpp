@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "bench_args.h"
 #include "core/runtime.h"
 #include "diffusion/diffusion_model.h"
 #include "text/word_vocabulary.h"
@@ -28,12 +29,15 @@ using phasefusion::bench::Timing;
 
 int main(int argc, char** argv) {
     phasefusion::ensure_runtime_environment(argc, argv);
-    int threads = 2;
-    bool quick  = false;
-    for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
-        if (!std::strcmp(argv[i], "--quick")) quick = true;
-    }
+    const auto args = phasefusion::bench::parse_bench_args(
+        argc, argv,
+        "Diffusion sampling latency (DDIM/DDPM, batched vs separate guidance), one JSON object per case\n"
+        "Usage: bench_diffusion [--threads N] [--quick]\n"
+        "  --threads N  torch threads (default 2)\n"
+        "  --quick      DDPM at batch 1 only, fewer repetitions\n",
+        true);
+    const int threads = args.threads > 0 ? args.threads : 2;
+    const bool quick  = args.quick;
     torch::set_num_threads(threads);
     torch::manual_seed(0);
     const int M = 128, D = 263;

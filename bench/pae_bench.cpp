@@ -8,6 +8,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "bench_args.h"
 #include "core/runtime.h"
 #include "phase/pae_model.h"
 #include "timing.h"
@@ -40,7 +41,13 @@ double median_ms(Fn&& fn, int reps) {
 
 int main(int argc, char** argv) {
     phasefusion::ensure_runtime_environment(argc, argv);
-    torch::set_num_threads(phasefusion::runtime_threads());
+    const auto args = phasefusion::bench::parse_bench_args(
+        argc, argv,
+        "PAE throughput: training samples/s, encode and decode frames/s, paper and CPU configs, JSON lines\n"
+        "Usage: bench_pae [--threads N]\n"
+        "  --threads N  torch threads (default: all cores)\n",
+        false);
+    torch::set_num_threads(args.threads > 0 ? args.threads : phasefusion::runtime_threads());
     torch::manual_seed(0);
     const int D = 263, T = 96;
     struct Case {
