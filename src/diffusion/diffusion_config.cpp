@@ -1,10 +1,6 @@
 #include "diffusion/diffusion_config.h"
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
 #include <nlohmann/json.hpp>
-#include <type_traits>
 
 #include "core/config_json.h"
 #include "core/error.h"

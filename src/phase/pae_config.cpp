@@ -1,9 +1,6 @@
 #include "phase/pae_config.h"
 
-#include <cmath>
-#include <limits>
 #include <nlohmann/json.hpp>
-#include <type_traits>
 
 #include "core/config_json.h"
 #include "core/error.h"
