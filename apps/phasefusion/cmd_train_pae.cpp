@@ -14,6 +14,12 @@ RunFn setup_train_pae(CLI::App& app) {
     app.add_option("--data", *data, "Dataset folder (HumanML3D layout, with Mean.npy/Std.npy)")->required();
     app.add_option("--out", *out, "Model folder: pae.pfb, checkpoint.pfb, train_log.jsonl")->required();
     flags->add_to(app);
+    // The test split stays held out: training on it would make recon's test figures meaningless.
+    app.add_option("--train-split", o->train_split,
+                   "Split to train on (train_val: train + val, for a final model)")
+        ->check(CLI::IsMember({"train", "train_val"}));
+    app.add_option("--val-split", o->val_split, "Split for the validation loss")
+        ->check(CLI::IsMember({"val", "train", "train_val"}));
     app.add_flag("--restart", o->restart, "Ignore an existing checkpoint in --out and start over");
     app.add_flag("--no-progress", o->quiet, "No progress bar");
     return [o, flags, data, out]() {

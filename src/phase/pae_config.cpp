@@ -19,6 +19,7 @@ void visit_fields(PAEConfig& c, Fn&& fn) {
     fn("encoder_frames", c.encoder_frames);
     fn("encoder_channels", c.encoder_channels);
     fn("encoder_hidden", c.encoder_hidden);
+    fn("encoder_dropout", c.encoder_dropout);
     fn("decoder_channels", c.decoder_channels);
     fn("decoder_kernel", c.decoder_kernel);
     fn("deepphase_phases", c.deepphase_phases);
@@ -58,6 +59,7 @@ void PAEConfig::validate() const {
     if (encoder_frames < 4 || encoder_frames > 1024) bad("encoder_frames", "must be in [4, 1024]");
     if (encoder_channels < 1 || encoder_hidden < 1 || decoder_channels < 1)
         bad("encoder_channels", "must be >= 1");
+    if (!(encoder_dropout >= 0 && encoder_dropout < 1)) bad("encoder_dropout", "must be in [0, 1)");
     if (decoder_kernel < 1 || decoder_kernel % 2 == 0) bad("decoder_kernel", "must be odd and >= 1");
     if (deepphase_kernel < 1 || deepphase_kernel % 2 == 0) bad("deepphase_kernel", "must be odd and >= 1");
     if (deepphase_phases < 1) bad("deepphase_phases", "must be >= 1");

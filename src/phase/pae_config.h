@@ -22,6 +22,9 @@ struct PAEConfig {
     int encoder_frames   = 64;
     int encoder_channels = 32;
     int encoder_hidden   = 1024;
+    // Dropout after each hidden layer of the encoder MLP (0: none, and no Dropout modules, so model
+    // files written before this field keep their parameter names).
+    double encoder_dropout = 0.0;
     // Decoder D: 4 conv layers over the signal.
     int decoder_channels = 256;
     int decoder_kernel   = 5;

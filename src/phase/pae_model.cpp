@@ -37,11 +37,15 @@ PeriodicPAEImpl::PeriodicPAEImpl(const PAEConfig& config, int feature_dim) : con
     frequencies_ = register_buffer("frequencies", torch::tensor(ff));
     input_conv_  = register_module("input_conv", conv(feature_dim, config.encoder_channels, 3));
     const int H  = config.encoder_hidden;
-    mlp_         = register_module(
-                "mlp", torch::nn::Sequential(torch::nn::Linear(config.encoder_channels * config.encoder_frames, H),
-                                             torch::nn::ELU(), torch::nn::Linear(H, H), torch::nn::ELU(),
-                                             torch::nn::Linear(H, H), torch::nn::ELU(),
-                                             torch::nn::Linear(H, 4 * config.n_phases)));
+    torch::nn::Sequential mlp;
+    for (int layer = 0; layer < 3; ++layer) {
+        mlp->push_back(
+            torch::nn::Linear(layer == 0 ? config.encoder_channels * config.encoder_frames : H, H));
+        mlp->push_back(torch::nn::ELU());
+        if (config.encoder_dropout > 0) mlp->push_back(torch::nn::Dropout(config.encoder_dropout));
+    }
+    mlp->push_back(torch::nn::Linear(H, 4 * config.n_phases));
+    mlp_     = register_module("mlp", mlp);
     decoder_ = register_module("decoder", conv_stack(config.signal_channels(), config.decoder_channels,
                                                      feature_dim, config.decoder_kernel));
 }

@@ -1,11 +1,11 @@
 #pragma once
 
+#include <torch/torch.h>
+
 #include <filesystem>
 #include <memory>
 #include <utility>
 #include <vector>
-
-#include <torch/torch.h>
 
 #include "phase/pae_config.h"
 #include "phase/pae_model.h"

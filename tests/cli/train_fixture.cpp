@@ -59,7 +59,7 @@ fs::path tiny_config(const TempDir& dir, int steps, int checkpoint_every) {
                         {"window_stride", 16},    {"batch_size", 4},
                         {"steps", steps},         {"checkpoint_every", checkpoint_every},
                         {"validate_every", 50},   {"threads", 1},
-                        {"lambda_local", 10.0}};
+                        {"lambda_local", 10.0},   {"encoder_dropout", 0.1}};
     write_file_atomic(dir / "tiny.json", c.dump());
     return dir / "tiny.json";
 }

@@ -15,7 +15,8 @@ namespace phasefusion::test {
 // A dataset of 7 walks and 2 runs from ../shared's Bandai dataset 2 (enough for every split).
 const std::filesystem::path& tiny_dataset();
 
-// A PAE configuration small enough to train `steps` steps in seconds: dir/tiny.json.
+// A PAE configuration small enough to train `steps` steps in seconds: dir/tiny.json. It has encoder
+// dropout, so that the kill-and-resume tests also cover the per-step reseeding of its masks.
 std::filesystem::path tiny_config(const TempDir& dir, int steps, int checkpoint_every = 25);
 
 std::vector<std::string> train_args(const std::filesystem::path& out, const std::filesystem::path& config);

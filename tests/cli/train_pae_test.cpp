@@ -57,6 +57,16 @@ TEST(TrainPae, ChangedConfigRefusesToResume) {
     write_file_atomic(dir / "other.json", c.dump());
     auto again = run(train_args(dir / "m", dir / "other.json"), 300);
     EXPECT_TRUE(is_input_error(again, {"checkpoint.pfb", "--restart"}));
+    // The same config on other data is another training too.
+    auto args = train_args(dir / "m", dir / "tiny.json");
+    args.insert(args.end(), {"--train-split", "train_val"});
+    auto other_split = run(args, 300);
+    EXPECT_TRUE(is_input_error(other_split, {"checkpoint.pfb", "train_split", "'train'", "'train_val'"}));
+    // The test split is held out.
+    args.back()  = "test";
+    auto on_test = run(args, 60);
+    EXPECT_EQ(on_test.exit_code, 2) << on_test.describe();
+    EXPECT_NE(on_test.err.find("--train-split"), std::string::npos) << on_test.err;
 }
 
 TEST(Recon, WritesTheContractJson) {

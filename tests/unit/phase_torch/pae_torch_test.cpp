@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <random>
 
 #include "core/error.h"
@@ -112,6 +113,31 @@ TEST(PeriodicPAE, ReconstructShapesAndAmplitudeIsNonNegative) {
     EXPECT_EQ(p.amplitude.sizes(), (std::vector<int64_t>{3, 16}));
     EXPECT_GE(p.amplitude.min().item<double>(), 0.0);
     EXPECT_LE(p.phase.abs().max().item<double>(), 0.5 + 1e-6);
+}
+
+TEST(PeriodicPAE, EncoderDropoutActsOnlyInTrainingAndLeavesTheOldLayoutWithoutIt) {
+    PAEConfig c;
+    c.n_phases = 16, c.encoder_hidden = 64, c.decoder_channels = 16, c.encoder_frames = 8;
+    auto names = [&](const PAEConfig& config) {
+        std::vector<std::string> n;
+        for (const auto& p : PeriodicPAE(config, 263)->named_parameters()) n.push_back(p.key());
+        return n;
+    };
+    // Model files written before encoder_dropout existed name the MLP's Linear layers 0, 2, 4, 6.
+    const std::vector<std::string> plain = names(c);
+    for (const char* layer : {"mlp.0.weight", "mlp.2.weight", "mlp.4.weight", "mlp.6.weight"})
+        EXPECT_NE(std::find(plain.begin(), plain.end(), layer), plain.end()) << layer;
+    c.encoder_dropout = 0.5;
+    EXPECT_EQ(names(c).size(), plain.size());
+    torch::manual_seed(7);
+    PeriodicPAE model(c, 263);
+    auto x = torch::randn({2, 263, 8});
+    model->train();
+    auto a = model->encode(x).offset, b = model->encode(x).offset;
+    EXPECT_FALSE(torch::equal(a, b));
+    model->eval();
+    EXPECT_TRUE(torch::equal(model->encode(x).offset, model->encode(x).offset));
+    EXPECT_THROW(PAEConfig::from_json(R"({"encoder_dropout": 1.0})", "c.json"), Error);
 }
 
 TEST(PAEConfig, JsonRoundTripAndStrictKeys) {
