@@ -4,6 +4,7 @@
 // checkpoints: decide whether a checkpoint may be resumed under a config, clear what a killed
 // checkpoint write left behind, and keep the validation log beside the model.
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
@@ -27,6 +28,12 @@ void remove_stale_temporaries(const std::filesystem::path& dir,
 
 // The log as JSON lines, replaced atomically (a reader never sees half a log).
 void write_jsonl_atomic(const std::filesystem::path& path, const nlohmann::json& lines);
+
+// The seed of everything random in training step `step` (batch choice, dropout masks): a function of
+// the step alone, so a resumed run draws what an uninterrupted one would have.
+inline uint64_t step_seed(int seed, int64_t step) {
+    return static_cast<uint64_t>(seed) * 1000003ull + static_cast<uint64_t>(step);
+}
 
 // Cosine decay from lr_max at step 0 to lr_min at `steps` (and after).
 double cosine_decay(double lr_max, double lr_min, int step, int steps);

@@ -235,9 +235,9 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
     while (step < c.steps) {
         if (c.time_budget_s > 0 && now_s() >= c.time_budget_s) break;
         throw_if_cancelled();
-        const uint64_t step_seed = static_cast<uint64_t>(c.seed) * 1000003ull + static_cast<uint64_t>(step);
-        torch::manual_seed(step_seed);  // dropout
-        StepBatch b = draw_batch(train, c, c.batch_size, step_seed, true);
+        const uint64_t seed = step_seed(c.seed, step);
+        torch::manual_seed(seed);  // dropout
+        StepBatch b = draw_batch(train, c, c.batch_size, seed, true);
         for (auto& g : optimizer.param_groups())
             static_cast<torch::optim::AdamWOptions&>(g.options()).lr(learning_rate(c, step));
         optimizer.zero_grad();

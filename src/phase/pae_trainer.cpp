@@ -140,17 +140,17 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
             same_training(json::parse(c.to_json()), j["config"]), (Where{checkpoint.string(), 0, "config"}),
             "the checkpoint was trained with another configuration; pass --restart to start over or "
             "use the same --config");
-        for (auto& p : model->named_parameters()) load_tensor(r, "pae." + p.key(), p.value());
-        restore_adam_moments<torch::optim::AdamParamState>(r, optimizer, model->parameters(),
-                                                           j["training"]["step"].get<int64_t>());
-        step           = j["training"]["step"].get<int>();
-        elapsed_before = j["training"]["seconds"].get<double>();
-        log_lines      = j["training"].value("log", json::array());
         // Checkpoints from before the split was recorded were all trained on "train".
         const std::string was = j["training"].value("train_split", std::string("train"));
         PF_EXPECT_INPUT(was == o.train_split, (Where{checkpoint.string(), 0, "train_split"}),
                         "the checkpoint was trained on split '{}', not '{}'; pass --restart to start over",
                         was, o.train_split);
+        for (auto& p : model->named_parameters()) load_tensor(r, "pae." + p.key(), p.value());
+        restore_adam_moments<torch::optim::AdamParamState>(r, optimizer, model->parameters(),
+                                                           j["training"]["step"].get<int64_t>());
+        step                 = j["training"]["step"].get<int>();
+        elapsed_before       = j["training"]["seconds"].get<double>();
+        log_lines            = j["training"].value("log", json::array());
         summary.resumed_from = step;
         log::info("train-pae", "resuming from step {} ({:.0f} s trained)", step, elapsed_before);
     }
@@ -176,10 +176,9 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
     while (step < c.steps) {
         if (c.time_budget_s > 0 && now_s() >= c.time_budget_s) break;
         throw_if_cancelled();
-        const uint64_t step_seed = static_cast<uint64_t>(c.seed) * 1000003ull + static_cast<uint64_t>(step);
-        // Dropout masks come from torch's generator: seeding it per step keeps a resumed run exact.
-        torch::manual_seed(step_seed);
-        std::mt19937_64 rng(step_seed);
+        const uint64_t seed = step_seed(c.seed, step);
+        torch::manual_seed(seed);  // dropout masks come from torch's generator
+        std::mt19937_64 rng(seed);
         PAEBatch batch = train.sample_batch(c.batch_size, rng);
         for (auto& g : optimizer.param_groups())
             static_cast<torch::optim::AdamOptions&>(g.options()).lr(cosine_lr(c, step));
