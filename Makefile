@@ -4,7 +4,7 @@ PRESET ?= release
 SHARED ?= ../shared
 DEMO   ?= build/demo
 
-.PHONY: deps build test demo asan asan-suite format clean
+.PHONY: deps build test demo asan asan-suite format clean default-model
 
 deps:
 	./scripts/install-deps.sh
@@ -19,9 +19,11 @@ test: build
 	ctest --preset $(PRESET)
 	$(MAKE) --no-print-directory asan-suite
 
-# The main job until a model exists: import real mocap, write features, joints and a BVH back.
-demo: build
-	./scripts/demo.sh $(SHARED) $(DEMO)
+# The main job: text in, motion out with the bundled model. Builds only the phasefusion binary.
+demo: deps
+	cmake --preset $(PRESET)
+	cmake --build --preset $(PRESET) --target phasefusion
+	./scripts/demo.sh $(DEMO)
 
 asan: deps asan-suite
 
@@ -32,6 +34,10 @@ asan-suite:
 
 format:
 	./scripts/format.sh
+
+# Retrain the bundled model from ../shared/data (hours; resumable): docs/default-model.md.
+default-model: build
+	./scripts/train-default-model.sh
 
 clean:
 	rm -rf build build-dev build-asan

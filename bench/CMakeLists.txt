@@ -21,3 +21,11 @@ if(PF_WITH_TORCH)
     pf_use_torch(bench_diffusion)
     pf_set_warnings(bench_diffusion)
 endif()
+
+if(PF_WITH_TORCH)
+    # Text-to-motion latency with the bundled model, 196 and 1960 frames; one JSON object per case.
+    add_executable(bench_generate generate_bench.cpp)
+    target_link_libraries(bench_generate PRIVATE pf_model pf_io pf_core)
+    pf_use_torch(bench_generate)
+    pf_set_warnings(bench_generate)
+endif()

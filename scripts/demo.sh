@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
-# The main job until a model exists: import real motion capture into a HumanML3D-layout dataset,
-# describe it, and write one clip's features and joints back as a BVH for Blender/Unity/Unreal.
+# The main job: a sentence in, a BVH out, with the bundled default model; then a picture of it.
 set -euo pipefail
-shared=${1:-../shared}
-out=${2:-build/demo}
+out=${1:-build/demo}
 bin=build/phasefusion
 mkdir -p "$out"
-rm -rf "$out/cmu"
-"$bin" import --bvh "$shared/data/cmu" --labels "$shared/data/cmu/labels.tsv" --out "$out/cmu"
-"$bin" info "$out/cmu"
-id=$(head -n 1 "$out/cmu/train.txt")
-"$bin" export --in "$out/cmu/new_joint_vecs/$id.npy" --out "$out/$id.bvh"
-"$bin" info "$out/$id.bvh"
-echo "demo: dataset $out/cmu, features $out/cmu/new_joint_vecs/$id.npy, BVH $out/$id.bvh"
+start=$(date +%s%N)
+"$bin" generate "a person walks forward" --seconds 10 -o "$out/walk.bvh"
+end=$(date +%s%N)
+"$bin" generate "a person walks forward" --seconds 10 -o "$out/walk.json" --no-progress > /dev/null
+"$bin" render --in "$out/walk.json" --out "$out/walk.png"
+"$bin" info "$out/walk.bvh"
+ms=$(((end - start) / 1000000))
+printf 'demo: %s (10 s of motion, SMPL-22 skeleton, 20 fps) in %d.%03d s; provenance %s; picture %s\n' \
+    "$out/walk.bvh" $((ms / 1000)) $((ms % 1000)) "$out/walk.bvh.json" "$out/walk.png"

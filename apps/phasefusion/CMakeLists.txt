@@ -17,13 +17,15 @@ add_executable(phasefusion
     cmd_export.cpp
     cmd_features.cpp
     cmd_import.cpp
+    cmd_merge.cpp
+    cmd_render.cpp
     cmd_info.cpp
     cmd_plot_loss.cpp
     cmd_recover.cpp
     cmd_tokenize.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(phasefusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(phasefusion PRIVATE pf_data pf_plot pf_text_tokenizer CLI11::CLI11)
+target_link_libraries(phasefusion PRIVATE pf_data pf_plot pf_text_tokenizer pf_model_file CLI11::CLI11)
 # The PAE commands need libtorch; a torch-free build (sanitizers, fuzzing) has the rest.
 if(PF_WITH_TORCH)
     target_sources(phasefusion PRIVATE cmd_ablate_pae.cpp cmd_recon.cpp cmd_segments.cpp cmd_train_pae.cpp)
@@ -35,6 +37,9 @@ if(PF_WITH_TORCH)
     # The diffusion commands (paper 3.3, 3.4).
     target_sources(phasefusion PRIVATE cmd_eval_diffusion.cpp cmd_sample.cpp cmd_train_diffusion.cpp)
     target_link_libraries(phasefusion PRIVATE pf_diffusion)
+    # Text to motion with a model file (src/model).
+    target_sources(phasefusion PRIVATE cmd_eval_generate.cpp cmd_generate.cpp cmd_pack_model.cpp)
+    target_link_libraries(phasefusion PRIVATE pf_model pf_eval)
 endif()
 pf_set_warnings(phasefusion)
 # README's commands run build/phasefusion: keep the binary at the top of the build folder.

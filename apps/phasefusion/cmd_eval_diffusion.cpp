@@ -3,12 +3,12 @@
 #include "command.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "diffusion/diffusion_eval.h"
+#include "eval/diffusion_eval.h"
 
 namespace phasefusion::cli {
 
 RunFn setup_eval_diffusion(CLI::App& app) {
-    auto o    = std::make_shared<diffusion::DiffusionEvalOptions>();
+    auto o    = std::make_shared<eval::DiffusionEvalOptions>();
     auto json = std::make_shared<std::string>();
     auto seed = std::make_shared<long long>(0);
     app.add_option("--model", o->model_dir, "Model folder with pae.pfb and diffusion.pfb")->required();
@@ -47,7 +47,7 @@ RunFn setup_eval_diffusion(CLI::App& app) {
             if (!(s >= 0 && s <= 100))
                 throw Error(ErrorKind::BadInput, Where{"", 0, "--guidance"}, "scales must be in [0, 100]");
         o->seed            = static_cast<uint64_t>(*seed);
-        std::string report = diffusion::evaluate_diffusion(*o);
+        std::string report = eval::evaluate_diffusion(*o);
         if (!json->empty()) write_file_atomic(*json, report + "\n");
         std::printf("%s\n", report.c_str());
         return 0;

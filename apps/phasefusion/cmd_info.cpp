@@ -1,5 +1,7 @@
 #include <cstdio>
+#include <cctype>
 #include <filesystem>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "command.h"
@@ -8,6 +10,7 @@
 #include "io/bvh_reader.h"
 #include "io/npy.h"
 #include "io/rig_map.h"
+#include "model/model_file.h"
 
 namespace phasefusion::cli {
 namespace {
@@ -70,6 +73,48 @@ nlohmann::json describe_bvh(const std::filesystem::path& path) {
     return j;
 }
 
+// The model file: what it is, its licence, how it was made, the words it knows and the captions it
+// was trained on. The human form lists the captions' words and says how many more words it has.
+nlohmann::json describe_model(const std::filesystem::path& path, bool full) {
+    model::ModelInfo m  = model::read_model_info(path);
+    nlohmann::json doc  = nlohmann::json::parse(m.doc_json);
+    nlohmann::json prov = doc.value("provenance", nlohmann::json::object());
+    // The caption words come first in the vocabulary (trainer order); the rest are GloVe words.
+    std::vector<std::string> caption_words;
+    {
+        std::set<std::string> in_captions;
+        for (const auto& c : m.captions) {
+            std::string w;
+            for (char ch : c + " ") {
+                if (std::isalnum(static_cast<unsigned char>(ch)) || ch == '\'')
+                    w += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+                else if (!w.empty())
+                    in_captions.insert(w), w.clear();
+            }
+        }
+        for (const auto& w : m.vocabulary)
+            if (in_captions.count(w)) caption_words.push_back(w);
+    }
+    nlohmann::json j = {{"kind", "model"},
+                        {"path", path.string()},
+                        {"name", m.name},
+                        {"licence", m.licence},
+                        {"format_version", m.format_version},
+                        {"sha256", m.digest},
+                        {"bytes", m.file_bytes},
+                        {"fps", m.fps},
+                        {"precision", doc.value("precision", "")},
+                        {"vocabulary_size", m.vocabulary.size()},
+                        {"caption_words", caption_words},
+                        {"captions", m.captions}};
+    if (prov.contains("summary")) j["training"] = prov["summary"];
+    if (full) {
+        j["vocabulary"] = m.vocabulary;
+        j["provenance"] = prov;
+    }
+    return j;
+}
+
 void print_human(const nlohmann::json& j) {
     for (const auto& [k, v] : j.items()) {
         if (v.is_array() && v.empty()) continue;
@@ -86,7 +131,7 @@ RunFn setup_info(CLI::App& app) {
         bool json = false;
     };
     auto o = std::make_shared<Options>();
-    app.add_option("path", o->path, "A dataset folder, an .npy or a .bvh file")->required();
+    app.add_option("path", o->path, "A dataset folder, an .npy or .bvh file, or a model file (.pfb)")->required();
     app.add_flag("--json", o->json, "Print one JSON object instead of text");
     return [o]() {
         std::filesystem::path p(o->path);
@@ -100,9 +145,11 @@ RunFn setup_info(CLI::App& app) {
             j = describe_npy(p);
         else if (ext == ".bvh")
             j = describe_bvh(p);
+        else if (ext == ".pfb" && model::is_model_file(p))
+            j = describe_model(p, o->json);
         else
             PF_FAIL_INPUT((Where{o->path, 0, ""}),
-                          "unknown kind of file: expected a dataset folder, .npy or .bvh");
+                          "unknown kind of file: expected a dataset folder, .npy, .bvh or a model file (.pfb)");
         if (o->json)
             std::printf("%s\n", j.dump().c_str());
         else

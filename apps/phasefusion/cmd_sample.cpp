@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/progress.h"
-#include "diffusion/sample_motion.h"
+#include "model/sample_motion.h"
 #include "io/motion_npy.h"
 #include "io/npy.h"
 #include "motion/hml_layout.h"
@@ -76,12 +76,12 @@ RunFn setup_sample(CLI::App& app) {
                    "CLIP models: the BPE vocabulary, if not where the model recorded it");
     app.add_flag("--no-progress", f->no_progress, "No progress bar");
     return [f]() {
-        diffusion::SampleMotionRequest q;
+        model::SampleMotionRequest q;
         q.text          = f->text;
         q.n_frames      = f->frames;
         q.period_frames = f->period;
         if (!f->start_pose.empty())
-            q.start_pose = read_start_pose(f->start_pose, diffusion::model_pose_dim(f->model));
+            q.start_pose = read_start_pose(f->start_pose, model::model_pose_dim(f->model));
         q.ddpm         = f->sampler == "ddpm";
         q.steps        = f->steps;
         q.eta          = f->eta;
@@ -96,7 +96,7 @@ RunFn setup_sample(CLI::App& app) {
             bar->advance(1);
             if (done == total) bar->finish();
         };
-        auto result         = diffusion::sample_motion(f->model, q);
+        auto result         = model::sample_motion(f->model, q);
         const int n_calls   = result.n_calls;
         const auto& feats   = result.features;
         double period       = result.period_frames;

@@ -7,6 +7,7 @@ add_library(pf_core STATIC
     parse.cpp
     progress.cpp
     runtime.cpp
+    sha256.cpp
     training_resume.cpp)
 target_include_directories(pf_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(pf_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json)

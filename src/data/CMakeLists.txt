@@ -1,5 +1,6 @@
 add_library(pf_data STATIC
     dataset_dir.cpp
+    dataset_merge.cpp
     dataset_texts.cpp
     feature_stats.cpp
     importer.cpp

@@ -5,7 +5,8 @@ pf_set_warnings(pf_diffusion_config)
 
 # The built-in text encoder's word vocabulary (torch-free) and model; built here until src/text
 # has a CMakeLists of its own.
-add_library(pf_text_words STATIC ${PROJECT_SOURCE_DIR}/src/text/word_vocabulary.cpp)
+add_library(pf_text_words STATIC ${PROJECT_SOURCE_DIR}/src/text/word_vocabulary.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/text/word_vectors.cpp)
 target_link_libraries(pf_text_words PUBLIC pf_core)
 pf_set_warnings(pf_text_words)
 
@@ -18,11 +19,9 @@ if(PF_WITH_TORCH)
     add_library(pf_diffusion STATIC
         denoiser.cpp
         diffusion_data.cpp
-        diffusion_eval.cpp
         diffusion_model.cpp
         diffusion_trainer.cpp
         guidance.cpp
-        motion_generator.cpp
         noise_schedule.cpp
         phase_latent.cpp
         samplers.cpp)

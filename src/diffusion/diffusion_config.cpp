@@ -26,6 +26,12 @@ void visit_fields(DiffusionConfig& c, Fn&& fn) {
     fn("text_ff_dim", c.text_ff_dim);
     fn("text_max_tokens", c.text_max_tokens);
     fn("text_min_count", c.text_min_count);
+    fn("text_word_dim", c.text_word_dim);
+    fn("text_word_vectors", c.text_word_vectors);
+    fn("text_vocab_top", c.text_vocab_top);
+    fn("timing_head", c.timing_head);
+    fn("lambda_timing", c.lambda_timing);
+    fn("mirror", c.mirror);
     fn("p_drop_text", c.p_drop_text);
     fn("p_drop_pose", c.p_drop_pose);
     fn("lambda_motion", c.lambda_motion);
@@ -75,6 +81,9 @@ void DiffusionConfig::validate() const {
     if (text_ff_dim < 1) bad("text_ff_dim", "must be >= 1");
     if (text_max_tokens < 1 || text_max_tokens > 1024) bad("text_max_tokens", "must be in [1, 1024]");
     if (text_min_count < 1) bad("text_min_count", "must be >= 1");
+    if (text_word_dim < 0 || text_word_dim > 4096) bad("text_word_dim", "must be in [0, 4096]");
+    if (text_vocab_top < 0 || text_vocab_top > 1000000) bad("text_vocab_top", "must be in [0, 1000000]");
+    if (!(lambda_timing >= 0)) bad("lambda_timing", "must be >= 0");
     if (!(p_drop_text >= 0 && p_drop_text <= 1)) bad("p_drop_text", "must be in [0, 1]");
     if (!(p_drop_pose >= 0 && p_drop_pose <= 1)) bad("p_drop_pose", "must be in [0, 1]");
     if (!(lambda_motion >= 0)) bad("lambda_motion", "must be >= 0");

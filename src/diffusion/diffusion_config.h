@@ -30,6 +30,19 @@ struct DiffusionConfig {
     int text_ff_dim          = 512;
     int text_max_tokens      = 32;
     int text_min_count       = 1;  // words seen fewer times in the training captions map to <unk>
+    // builtin: 0 learns word embeddings from the captions alone; > 0 uses frozen pre-trained word
+    // vectors of this size (GloVe 100-d, text/word_vectors.h), read at training time from
+    // text_word_vectors and stored in the model, with the text_vocab_top most frequent words beside
+    // the captions' own, so that words the captions never had still mean something.
+    int text_word_dim             = 0;
+    std::string text_word_vectors = "";  // "" : text::default_word_vectors_file()
+    int text_vocab_top            = 20000;
+    // Timing head: predicts from the text the primary segment's period (te - ts) and the lead-in and
+    // lead-out (the eq. 3 ramps) of the training windows, so generation keeps each prompt's cadence.
+    bool timing_head     = false;
+    double lambda_timing = 1.0;
+    // Train on every clip's left/right mirror too, its captions with left and right swapped.
+    bool mirror = false;
     // Classifier-free guidance training: condition dropout, separately for text and pose.
     double p_drop_text = 0.1;
     double p_drop_pose = 0.1;

@@ -14,9 +14,32 @@ namespace phasefusion::diffusion {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-DiffusionNetImpl::DiffusionNetImpl(Denoiser d, std::shared_ptr<text::TextEncoderImpl> t)
+DiffusionNetImpl::DiffusionNetImpl(Denoiser d, std::shared_ptr<text::TextEncoderImpl> t, bool timing_head)
     : denoiser(register_module("denoiser", std::move(d))), text_encoder(std::move(t)) {
     if (text_encoder->trainable()) register_module("text", text_encoder);
+    if (timing_head) {
+        const int64_t C = text_encoder->dim();
+        timing = register_module("timing", torch::nn::Sequential(torch::nn::Linear(C, 128), torch::nn::SiLU(),
+                                                                 torch::nn::Linear(128, 3)));
+    }
+}
+
+torch::Tensor DiffusionNetImpl::timing_logits(const torch::Tensor& text_features) {
+    PF_CHECK(!timing.is_empty(), "this model has no timing head");
+    return timing->forward(text_features);
+}
+
+torch::Tensor timing_to_logits(const torch::Tensor& frames) {
+    auto f = frames.to(torch::kFloat);
+    return torch::stack({f.select(1, 0).clamp_min(1).log(), f.select(1, 1).clamp_min(0).log1p(),
+                         f.select(1, 2).clamp_min(0).log1p()},
+                        1);
+}
+
+torch::Tensor timing_from_logits(const torch::Tensor& logits) {
+    return torch::stack({logits.select(1, 0).exp(), logits.select(1, 1).expm1().clamp_min(0),
+                         logits.select(1, 2).expm1().clamp_min(0)},
+                        1);
 }
 
 namespace {
@@ -38,6 +61,7 @@ std::shared_ptr<text::TextEncoderImpl> make_text_encoder(const DiffusionConfig& 
     tc.ff_dim     = c.text_ff_dim;
     tc.max_tokens = c.text_max_tokens;
     tc.dropout    = c.dropout;
+    tc.word_dim   = c.text_word_dim;
     return std::make_shared<text::BuiltinTextEncoderImpl>(text::WordVocabulary::parse(vocabulary, source),
                                                           tc);
 }
@@ -57,7 +81,7 @@ DiffusionModel make_diffusion_model(const DiffusionConfig& c, int n_phases, int 
         m.clip          = clip;
         m.text_identity = static_cast<text::ClipTextEncoderImpl&>(*text).encoder_identity();
     }
-    m.net   = DiffusionNet(Denoiser(c, n_phases, text->dim(), pose_dim), text);
+    m.net   = DiffusionNet(Denoiser(c, n_phases, text->dim(), pose_dim), text, c.timing_head);
     m.stats = {torch::zeros({3, n_phases}), torch::ones({3, n_phases})};
     m.motion_mean.assign(pose_dim, 0.f);
     m.motion_std.assign(pose_dim, 1.f);
@@ -101,6 +125,21 @@ torch::Tensor DiffusionModel::sample_phase_params(const std::vector<std::string>
     return from_cartesian(stats.denormalize(zn));
 }
 
+std::vector<DiffusionModel::Timing> DiffusionModel::predict_timing(const std::vector<std::string>& captions) const {
+    std::vector<Timing> out(captions.size(), Timing{period_frames, 0, 0});
+    auto& n = *net.ptr();
+    if (n.timing.is_empty() || captions.empty()) return out;
+    torch::NoGradGuard no_grad;
+    n.eval();
+    auto frames = timing_from_logits(n.timing_logits(n.text_encoder->encode(captions)));  // [B, 3]
+    auto a      = frames.accessor<float, 2>();
+    for (size_t i = 0; i < captions.size(); ++i) {
+        const auto r = static_cast<int64_t>(i);
+        out[i]       = {a[r][0], a[r][1], a[r][2]};
+    }
+    return out;
+}
+
 void write_diffusion_model(const fs::path& path, const DiffusionModel& m,
                            const std::vector<std::pair<std::string, torch::Tensor>>& extra) {
     io::BundleWriter w;
@@ -135,9 +174,9 @@ fs::path bundle_path(const fs::path& model) {
     return path;
 }
 
-void copy_weights(const io::BundleReader& r, DiffusionModel& m) {
-    for (auto& p : m.net->named_parameters()) phase::load_tensor(r, p.key(), p.value());
-    for (auto& p : m.net->named_buffers()) phase::load_tensor(r, p.key(), p.value());
+void copy_weights(const io::BundleReader& r, DiffusionModel& m, const std::string& prefix = "") {
+    for (auto& p : m.net->named_parameters()) phase::load_tensor(r, prefix + p.key(), p.value());
+    for (auto& p : m.net->named_buffers()) phase::load_tensor(r, prefix + p.key(), p.value());
 }
 
 }  // namespace
@@ -145,9 +184,15 @@ void copy_weights(const io::BundleReader& r, DiffusionModel& m) {
 DiffusionModel load_diffusion_model(const fs::path& model, const ClipSource& clip_override) {
     fs::path path      = bundle_path(model);
     io::BundleReader r = io::BundleReader::open(path);
+    return load_diffusion_model_from(r, r.json(), "", clip_override);
+}
+
+DiffusionModel load_diffusion_model_from(const io::BundleReader& r, const std::string& doc_json,
+                                         const std::string& prefix, const ClipSource& clip_override) {
+    const fs::path path = r.source();
     json j;
     try {
-        j = json::parse(r.json());
+        j = json::parse(doc_json);
     } catch (const json::exception& e) {
         PF_FAIL_INPUT((Where{path.string(), 0, "header"}), "bad JSON document: {}", e.what());
     }
@@ -169,7 +214,7 @@ DiffusionModel load_diffusion_model(const fs::path& model, const ClipSource& cli
     const int M = j["n_phases"].get<int>(), D = j["pose_dim"].get<int>();
     PF_EXPECT_INPUT(M >= 1 && M <= 4096 && D >= 1 && D <= 4096, (Where{path.string(), 0, "n_phases"}),
                     "n_phases {} or pose_dim {} out of range", M, D);
-    DiffusionModel m = make_diffusion_model(config, M, D, r.bytes("text.vocabulary"), clip);
+    DiffusionModel m = make_diffusion_model(config, M, D, r.bytes(prefix + "text.vocabulary"), clip);
     PF_EXPECT_INPUT(
         m.text_identity == stored_identity, (Where{clip.archive.string(), 0, "identity"}),
         "these CLIP weights are not the ones {} was trained with; pass the original --clip archive",
@@ -178,11 +223,11 @@ DiffusionModel load_diffusion_model(const fs::path& model, const ClipSource& cli
     m.training_json = j.value("training", json::object()).dump();
     m.stats.mean    = torch::zeros({3, M});
     m.stats.std     = torch::ones({3, M});
-    phase::load_tensor(r, "stats.latent_mean", m.stats.mean);
-    phase::load_tensor(r, "stats.latent_std", m.stats.std);
-    m.motion_mean = r.f32("stats.motion_mean", {D});
-    m.motion_std  = r.f32("stats.motion_std", {D});
-    copy_weights(r, m);
+    phase::load_tensor(r, prefix + "stats.latent_mean", m.stats.mean);
+    phase::load_tensor(r, prefix + "stats.latent_std", m.stats.std);
+    m.motion_mean = r.f32(prefix + "stats.motion_mean", {D});
+    m.motion_std  = r.f32(prefix + "stats.motion_std", {D});
+    copy_weights(r, m, prefix);
     m.net->eval();
     return m;
 }

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/bundle_file.h"
 #include "diffusion/clip_source.h"
 #include "diffusion/denoiser.h"
 #include "diffusion/diffusion_config.h"
@@ -32,9 +33,15 @@ constexpr const char* kDiffusionModelFile = "diffusion.pfb";
 // parameters() and the checkpoint cover both in a fixed order.
 class DiffusionNetImpl : public torch::nn::Module {
   public:
-    DiffusionNetImpl(Denoiser denoiser, std::shared_ptr<text::TextEncoderImpl> text_encoder);
+    // timing_head: add the timing head over the text feature.
+    DiffusionNetImpl(Denoiser denoiser, std::shared_ptr<text::TextEncoderImpl> text_encoder,
+                     bool timing_head = false);
+    // Text features [B, C] -> [B, 3] (log period, log(1 + lead-in), log(1 + lead-out)), frames.
+    torch::Tensor timing_logits(const torch::Tensor& text_features);
+
     Denoiser denoiser;
     std::shared_ptr<text::TextEncoderImpl> text_encoder;
+    torch::nn::Sequential timing{nullptr};  // empty unless the config has timing_head
 };
 TORCH_MODULE(DiffusionNet);
 
@@ -59,7 +66,17 @@ struct DiffusionModel {
     // undefined for the paper's empty pose.
     torch::Tensor sample_phase_params(const std::vector<std::string>& captions,
                                       const torch::Tensor& start_pose, const SamplerOptions& options) const;
+    // Per caption, in frames: the period (te - ts), lead-in and lead-out the training windows of
+    // such captions had. Without a timing head: period_frames and no ramps.
+    struct Timing {
+        double period = 0, lead_in = 0, lead_out = 0;
+    };
+    std::vector<Timing> predict_timing(const std::vector<std::string>& captions) const;
 };
+
+// The timing head's targets from frames [N, 3] (period, lead-in, lead-out) and back.
+torch::Tensor timing_to_logits(const torch::Tensor& frames);
+torch::Tensor timing_from_logits(const torch::Tensor& logits);
 
 // A fresh model with seeded random weights (the trainer, tests, benchmarks). `vocabulary` is the
 // serialized WordVocabulary for the built-in encoder.
@@ -69,6 +86,10 @@ DiffusionModel make_diffusion_model(const DiffusionConfig& config, int n_phases,
 // A model directory (reads diffusion.pfb) or a bundle file. Errors name the file and entry. A CLIP
 // model reads the archive recorded in the bundle unless `clip` names another copy of it.
 DiffusionModel load_diffusion_model(const std::filesystem::path& model, const ClipSource& clip = {});
+// From a bundle whose JSON document (or the part of it) `doc_json` describes a diffusion model
+// and whose entries carry `prefix` ("" in diffusion.pfb).
+DiffusionModel load_diffusion_model_from(const io::BundleReader& r, const std::string& doc_json,
+                                         const std::string& prefix, const ClipSource& clip = {});
 // Atomic; `extra` tensors (optimiser state) go in beside the weights.
 void write_diffusion_model(const std::filesystem::path& path, const DiffusionModel& model,
                            const std::vector<std::pair<std::string, torch::Tensor>>& extra = {});

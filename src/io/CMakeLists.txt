@@ -1,5 +1,7 @@
 add_library(pf_io STATIC
     bundle_file.cpp
+    float16.cpp
+    motion_json.cpp
     bvh_reader.cpp
     bvh_writer.cpp
     joints_to_bvh.cpp

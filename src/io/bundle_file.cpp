@@ -1,5 +1,7 @@
 #include "io/bundle_file.h"
 
+#include "io/float16.h"
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -135,6 +137,12 @@ void BundleWriter::add(std::string name, BundleDType dtype, std::vector<int64_t>
 
 void BundleWriter::add_f32(std::string name, std::vector<int64_t> shape, std::span<const float> values) {
     add(std::move(name), BundleDType::F32, std::move(shape), values.data(), values.size_bytes());
+}
+
+void BundleWriter::add_f16(std::string name, std::vector<int64_t> shape, std::span<const float> values) {
+    std::vector<uint16_t> half(values.size());
+    for (size_t i = 0; i < values.size(); ++i) half[i] = float_to_half(values[i]);
+    add(std::move(name), BundleDType::F16, std::move(shape), half.data(), half.size() * sizeof(uint16_t));
 }
 
 void BundleWriter::add_bytes(std::string name, std::string_view bytes) {
@@ -349,11 +357,21 @@ std::vector<float> BundleReader::f32(std::string_view name,
                                      const std::vector<int64_t>& expected_shape) const {
     const Entry& e    = entry(name);
     const Where where = {source_, 0, fmt::format("entry {}", name)};
-    PF_EXPECT_INPUT(e.dtype == BundleDType::F32, where, "expected dtype F32, got {}", dtype_name(e.dtype));
+    PF_EXPECT_INPUT(e.dtype == BundleDType::F32 || e.dtype == BundleDType::F16, where,
+                    "expected dtype F32, got {}", dtype_name(e.dtype));
     bool ok = e.shape.size() == expected_shape.size();
     for (size_t i = 0; ok && i < e.shape.size(); ++i)
         ok = expected_shape[i] < 0 || expected_shape[i] == e.shape[i];
     PF_EXPECT_INPUT(ok, where, "expected {}, got {}", shape_string(expected_shape), shape_string(e.shape));
+    if (e.dtype == BundleDType::F16) {
+        std::vector<float> out(e.n_bytes / 2);
+        for (size_t i = 0; i < out.size(); ++i) {
+            uint16_t h;
+            std::memcpy(&h, bytes_.data() + e.begin + 2 * i, 2);
+            out[i] = half_to_float(h);
+        }
+        return out;
+    }
     std::vector<float> out(e.n_bytes / sizeof(float));
     if (e.n_bytes > 0) std::memcpy(out.data(), bytes_.data() + e.begin, e.n_bytes);
     return out;

@@ -49,6 +49,8 @@ class BundleWriter {
     void add(std::string name, BundleDType dtype, std::vector<int64_t> shape, const void* data,
              size_t n_bytes);
     void add_f32(std::string name, std::vector<int64_t> shape, std::span<const float> values);
+    // Stored as F16 (io/float16.h): half the bytes; f32() reads it back as float.
+    void add_f16(std::string name, std::vector<int64_t> shape, std::span<const float> values);
     void add_bytes(std::string name, std::string_view bytes);  // U8 [n]: vocabularies, merges
 
     // Atomic: a temporary file beside `path` renamed into place, removed if anything throws.
@@ -91,7 +93,7 @@ class BundleReader {
         std::span<const std::byte> data;  // valid while the reader lives; may be unaligned
     };
     TensorView tensor(std::string_view name) const;
-    // Checks dtype F32 and the shape (an expected size < 0 matches any size), e.g.
+    // Checks dtype F32 (or F16, widened) and the shape (an expected size < 0 matches any size), e.g.
     // "entry pae.w: expected [64, 66, 61], got [64, 63, 61]".
     std::vector<float> f32(std::string_view name, const std::vector<int64_t>& expected_shape) const;
     std::string bytes(std::string_view name) const;  // a U8 [n] entry

@@ -10,7 +10,7 @@ pf_set_warnings(pf_phase_signal)
 # GLOBAL: the tests read the PNGs back with cairo from another directory.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)
-add_library(pf_plot STATIC ${PROJECT_SOURCE_DIR}/src/io/cairo_canvas.cpp ${PROJECT_SOURCE_DIR}/src/io/distance_plot.cpp ${PROJECT_SOURCE_DIR}/src/io/line_plot.cpp)
+add_library(pf_plot STATIC ${PROJECT_SOURCE_DIR}/src/io/cairo_canvas.cpp ${PROJECT_SOURCE_DIR}/src/io/distance_plot.cpp ${PROJECT_SOURCE_DIR}/src/io/line_plot.cpp ${PROJECT_SOURCE_DIR}/src/io/pose_strip.cpp)
 target_link_libraries(pf_plot PUBLIC pf_io PRIVATE PkgConfig::CAIRO)
 pf_set_warnings(pf_plot)
 

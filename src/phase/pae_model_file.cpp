@@ -44,14 +44,29 @@ PAEModelFile load_pae_model(const fs::path& model) {
     io::BundleReader r = io::BundleReader::open(path);
     json j             = json::parse(r.json());
     PF_EXPECT_INPUT(j.value("kind", "") == "pae", (Where{path.string(), 0, "kind"}), "not a PAE model file");
-    PAEModelFile m;
-    m.config        = PAEConfig::from_json(j["config"].dump(), path.string());
+    PAEModelFile m  = load_pae_model_from(r, j["config"].dump(), "pae.", "", false);
     m.training_json = j.value("training", json::object()).dump();
-    m.mean          = r.f32("stats.motion_mean", {-1});
-    m.std           = r.f32("stats.motion_std", {static_cast<int64_t>(m.mean.size())});
+    return m;
+}
+
+bool is_pae_decoder_entry(const std::string& name) {
+    return name.rfind("decoder", 0) == 0 || name == "frequencies";
+}
+
+PAEModelFile load_pae_model_from(const io::BundleReader& r, const std::string& config_json, const std::string& prefix,
+                                 const std::string& stats_prefix, bool decoder_only) {
+    PAEModelFile m;
+    m.config        = PAEConfig::from_json(config_json, r.source());
+    m.training_json = "{}";
+    m.mean          = r.f32(stats_prefix + "stats.motion_mean", {-1});
+    m.std           = r.f32(stats_prefix + "stats.motion_std", {static_cast<int64_t>(m.mean.size())});
     m.model         = make_autoencoder(m.config, static_cast<int>(m.mean.size()));
-    for (auto& p : m.model->named_parameters()) load_tensor(r, "pae." + p.key(), p.value());
-    for (auto& p : m.model->named_buffers()) load_tensor(r, "pae." + p.key(), p.value());
+    auto read       = [&](const std::string& key, torch::Tensor& t) {
+        if (decoder_only && !is_pae_decoder_entry(key) && !r.has(prefix + key)) return;
+        load_tensor(r, prefix + key, t);
+    };
+    for (auto& p : m.model->named_parameters()) read(p.key(), p.value());
+    for (auto& p : m.model->named_buffers()) read(p.key(), p.value());
     return m;
 }
 

@@ -6,8 +6,11 @@
 namespace phasefusion::phase {
 
 PhaseCodec PhaseCodec::load(const std::filesystem::path& model) {
-    PAEModelFile file = load_pae_model(model);
-    PF_EXPECT_INPUT(file.config.kind == PAEKind::Periodic, (Where{model.string(), 0, "config.kind"}),
+    return from_file(load_pae_model(model), model.string());
+}
+
+PhaseCodec PhaseCodec::from_file(PAEModelFile file, const std::string& source) {
+    PF_EXPECT_INPUT(file.config.kind == PAEKind::Periodic, (Where{source, 0, "config.kind"}),
                     "a DeepPhase model has no phase parameters to diffuse; train a periodic PAE");
     PhaseCodec codec;
     codec.config_ = file.config;

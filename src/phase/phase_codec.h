@@ -9,6 +9,7 @@
 
 #include "phase/pae_config.h"
 #include "phase/pae_model.h"
+#include "phase/pae_model_file.h"
 
 namespace phasefusion::phase {
 
@@ -19,6 +20,8 @@ class PhaseCodec {
   public:
     // A model directory (reads pae.pfb) or a .pfb file; refuses a DeepPhase model.
     static PhaseCodec load(const std::filesystem::path& model);
+    // A loaded PAE file (decoder-only ones too: encode() is then meaningless). `source` names it.
+    static PhaseCodec from_file(PAEModelFile file, const std::string& source);
 
     const PAEConfig& config() const { return config_; }
     int n_phases() const { return config_.n_phases; }

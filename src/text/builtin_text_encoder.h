@@ -17,6 +17,9 @@ struct BuiltinTextConfig {
     int ff_dim     = 512;
     int max_tokens = 32;  // longer captions are cut
     double dropout = 0.1;
+    // 0: embeddings of size dim learned with the model. > 0: frozen pre-trained word vectors of this
+    // size (a buffer, stored with the model), then a learned Linear to dim.
+    int word_dim = 0;
 };
 
 // A small text encoder trained jointly with the denoiser, for when no CLIP archive is at hand:
@@ -33,13 +36,18 @@ class BuiltinTextEncoderImpl : public TextEncoderImpl {
     // ids [B, L] int64 (padding kPad), at least one word a row -> [B, dim].
     torch::Tensor forward(const torch::Tensor& ids);
 
+    // Frozen vectors [V, word_dim] (word_dim > 0), row i for vocabulary id i.
+    void set_word_vectors(const torch::Tensor& vectors);
+
     const WordVocabulary& vocabulary() const { return vocabulary_; }
     const BuiltinTextConfig& config() const { return config_; }
 
   private:
     WordVocabulary vocabulary_;
     BuiltinTextConfig config_;
-    torch::nn::Embedding words_{nullptr};
+    torch::nn::Embedding words_{nullptr};  // word_dim == 0
+    torch::Tensor word_vectors_;           // word_dim > 0: [V, word_dim] buffer
+    torch::nn::Linear word_proj_{nullptr};
     torch::Tensor positions_;  // [max_tokens, dim]
     torch::nn::TransformerEncoder encoder_{nullptr};
     torch::nn::Linear out_{nullptr};

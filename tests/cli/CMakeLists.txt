@@ -16,5 +16,5 @@ if(PF_WITH_TORCH)
 endif()
 # train-diffusion kill/resume and sample, on a tiny PAE trained in the test.
 if(PF_WITH_TORCH)
-    target_sources(test_cli PRIVATE train_diffusion_test.cpp)
+    target_sources(test_cli PRIVATE train_diffusion_test.cpp generate_test.cpp)
 endif()

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <regex>
+#include <tuple>
 
 #include "cli_run.h"
 #include "core/atomic_file.h"
@@ -187,6 +188,20 @@ TEST_F(CliBrokenNpy, FeaturesRejectsUint8) {
     write_bytes(p, npy_bytes("'descr': '|u1', 'fortran_order': False, 'shape': (20, 22, 3), ",
                              std::string(20 * 66, '\1')));
     expect_rejected("features", p, {p.string(), "descr", "|u1"});
+}
+
+// int64/int32 parse as npy, but joint positions must be float: no silent conversion.
+TEST_F(CliBrokenNpy, FeaturesRejectsIntegerJoints) {
+    for (const auto& [descr, dtype, item] : {std::tuple{"<i8", "int64", 8}, std::tuple{"<i4", "int32", 4}}) {
+        SCOPED_TRACE(dtype);
+        auto p = in(std::string(dtype) + ".npy");
+        write_bytes(p, npy_bytes(std::string("'descr': '") + descr +
+                                     "', 'fortran_order': False, 'shape': (20, 22, 3), ",
+                                 std::string(20 * 66 * static_cast<size_t>(item), '\0')));
+        expect_rejected("features", p,
+                        {p.string(), "descr",
+                         std::string("dtype ") + dtype + ": joint positions must be float32 or float64"});
+    }
 }
 
 TEST_F(CliBrokenNpy, FeaturesRejectsTwoDimensions) {

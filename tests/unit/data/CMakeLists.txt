@@ -1,4 +1,5 @@
 pf_add_test_executable(test_data unit
+    dataset_merge_test.cpp
     dataset_texts_test.cpp
     feature_stats_test.cpp
     importer_test.cpp

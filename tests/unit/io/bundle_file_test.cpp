@@ -288,6 +288,42 @@ TEST(BundleFile, F32ReportsShapeDTypeAndMissingEntries) {
     EXPECT_EQ(message_of([&] { r.bytes("ids"); }), "models/x.pfb: entry ids: expected U8 [n], got I32 [2]");
 }
 
+// add_f16 stores half precision (2 bytes a value, dtype F16) and f32() widens it back: every value
+// within half a half-ulp, i.e. |got - v| <= 2^-11 |v| in the normal half range.
+TEST(BundleFile, F16EntriesReadBackAsF32WithinHalfPrecision) {
+    test::TempDir dir;
+    const std::vector<float> v = {0.1f, -3.14159265f, 1000.5f,   1e-3f,      -7.5e-5f,  60000.f,
+                                  1.f,  -0.f,         0.333333f, 12345.678f, 2.f / 3.f, -1e-4f};
+    BundleWriter w;
+    w.add_f16("pae.w", {3, 4}, v);
+    w.add_f32("pae.b", {2}, std::vector<float>{0.1f, 0.2f});
+    w.write(dir / "h.pfb");
+
+    BundleReader r             = BundleReader::open(dir / "h.pfb");
+    BundleReader::TensorView t = r.tensor("pae.w");
+    EXPECT_EQ(t.dtype, BundleDType::F16);
+    EXPECT_EQ(t.shape, (std::vector<int64_t>{3, 4}));
+    EXPECT_EQ(t.data.size(), v.size() * 2);
+    EXPECT_EQ(r.tensor("pae.b").dtype, BundleDType::F32);
+
+    std::vector<float> got = r.f32("pae.w", {3, -1});
+    ASSERT_EQ(got.size(), v.size());
+    const double kRel = std::ldexp(1.0, -11);
+    for (size_t i = 0; i < v.size(); ++i) {
+        EXPECT_LE(std::abs(static_cast<double>(got[i]) - v[i]), kRel * std::abs(v[i])) << i << ": " << v[i];
+        EXPECT_EQ(std::signbit(got[i]), std::signbit(v[i])) << i;
+    }
+    // Values a half holds exactly come back bit for bit; 0.1f does not (0x2e66 = 0.0999755859375).
+    EXPECT_EQ(got[6], 1.f);
+    EXPECT_EQ(got[2], 1000.5f);
+    EXPECT_EQ(got[0], 0.0999755859375f);
+    EXPECT_NE(got[0], 0.1f);
+    // The stored bytes are the little-endian half patterns.
+    uint16_t first = 0;
+    std::memcpy(&first, t.data.data(), 2);
+    EXPECT_EQ(first, 0x2e66);
+}
+
 TEST(BundleFile, WriterRejectsProgrammingErrors) {
     auto kind_of = [](auto&& f) {
         try {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "io/motion_npy.h"
@@ -109,6 +111,59 @@ TEST(MotionNpy, ShapeAndFinitenessChecksNameTheFile) {
     v[5] = std::numeric_limits<float>::quiet_NaN();
     write_npy_f32(dir / "n.npy", {2, 21, 3}, std::span<const float>(v));
     EXPECT_THROW(read_joints_npy(dir / "n.npy", 21), Error);
+}
+
+// Integer npy files convert to double silently in read_npy; the motion readers refuse them (an
+// int64 joints file is whole metres, never what was meant), naming the file, the field and the
+// dtype, and still take both float types.
+TEST(MotionNpy, IntegerDTypesAreRefusedNamingTheFileAndDType) {
+    test::TempDir dir;
+    auto write = [&](const std::string& name, const std::string& descr, const std::string& shape,
+                     size_t n_values, size_t item) {
+        auto p = dir / name;
+        write_file_atomic(
+            p, npy_bytes("{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }",
+                         std::string(n_values * item, '\0')));
+        return p;
+    };
+    struct Case {
+        std::filesystem::path path;
+        std::string dtype, what;
+        std::function<void()> read;
+    };
+    const auto j64                = write("j64.npy", "<i8", "(2, 21, 3)", 2 * 21 * 3, 8);
+    const auto j32                = write("j32.npy", "<i4", "(2, 21, 3)", 2 * 21 * 3, 4);
+    const auto f64                = write("f64.npy", "<i8", "(3, 263)", 3 * 263, 8);
+    const auto o32                = write("o32.npy", "<i4", "(21, 3)", 21 * 3, 4);
+    const std::vector<Case> cases = {
+        {j64, "int64", "joint positions", [&] { read_joints_npy(j64, 21); }},
+        {j32, "int32", "joint positions", [&] { read_joints_npy(j32, 21); }},
+        {f64, "int64", "features", [&] { read_features_npy(f64, 263); }},
+        {o32, "int32", "offsets", [&] { read_offsets_npy(o32, 21); }},
+    };
+    for (const auto& c : cases) {
+        SCOPED_TRACE(c.path.string());
+        try {
+            c.read();
+            ADD_FAILURE() << "accepted an " << c.dtype << " array";
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::BadInput);
+            EXPECT_EQ(e.where().file, c.path.string());
+            EXPECT_EQ(e.where().field, "descr");
+            EXPECT_EQ(e.message(), "dtype " + c.dtype + ": " + c.what + " must be float32 or float64");
+        }
+    }
+    // Both float types are still read, with their values.
+    double d[6] = {0.5, -1.25, 2, 3, 4, 5};
+    write_file_atomic(dir / "d.npy",
+                      npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (2, 1, 3), }",
+                                std::string(reinterpret_cast<const char*>(d), sizeof d)));
+    auto joints = read_joints_npy(dir / "d.npy", 1);
+    EXPECT_EQ(joints.xyz, std::vector<double>(std::begin(d), std::end(d)));
+    write_file_atomic(dir / "f.npy",
+                      npy_bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 1, 3), }",
+                                f32({0.5f, -1.25f, 2, 3, 4, 5})));
+    EXPECT_EQ(read_joints_npy(dir / "f.npy", 1).xyz, std::vector<double>(std::begin(d), std::end(d)));
 }
 
 }  // namespace

@@ -12,6 +12,10 @@
 namespace phasefusion::text {
 namespace {
 
+// Max abs difference allowed between two rows holding the same tokens (features are O(1)).
+constexpr double kRowTol = 1e-5;
+
+
 using FileState = TextFeatureCache::FileState;
 
 const char* const kVocab = "data/clip/bpe_simple_vocab_16e6.txt.gz";
@@ -44,10 +48,12 @@ TEST(ClipTextEncoder, EncodeIsTheModelOnPaddedTokenizerIds) {
     const torch::Tensor got  = encoder->encode(captions);
     const torch::Tensor want = ClipTextModel(encoder->model())->forward(ids);
     ASSERT_EQ(got.sizes(), (std::vector<int64_t>{3, 96}));
-    EXPECT_EQ((got - want).abs().max().item<double>(), 0.0);
+    // Not bitwise: BLAS kernels may round a row differently by where it falls in the matrix (seen:
+    // 8.5e-7 with OPENBLAS_CORETYPE=Haswell). kRowTol is 10x that; different captions differ by ~1.
+    EXPECT_LE((got - want).abs().max().item<double>(), kRowTol);
     // CLIP lower-cases and collapses whitespace, so rows 0 and 2 are the same caption to it.
-    EXPECT_TRUE(torch::equal(got[0], got[2]));
-    EXPECT_FALSE(torch::equal(got[0], got[1]));
+    EXPECT_LE((got[0] - got[2]).abs().max().item<double>(), kRowTol);
+    EXPECT_GT((got[0] - got[1]).abs().max().item<double>(), 0.1);
 }
 
 TEST(ClipTextEncoder, RepeatedCaptionsAreServedFromTheCache) {
@@ -58,12 +64,14 @@ TEST(ClipTextEncoder, RepeatedCaptionsAreServedFromTheCache) {
     EXPECT_EQ(encoder->cache().size(), 2u);
     EXPECT_EQ(encoder->cache().hits(), 0u);
     EXPECT_EQ(encoder->cache().misses(), 3u);
-    EXPECT_TRUE(torch::equal(first[0], first[2]));
+    // Rows 0 and 2 were computed at different batch positions: equal to BLAS rounding only.
+    EXPECT_LE((first[0] - first[2]).abs().max().item<double>(), kRowTol);
     const torch::Tensor second = encoder->encode({"walk", "jump"});
     EXPECT_EQ(encoder->cache().hits(), 2u);
     EXPECT_EQ(encoder->cache().misses(), 3u);
+    // Served from the cache: the stored row itself, bit for bit (that is the cache's contract).
     EXPECT_TRUE(torch::equal(second[0], first[1]));
-    EXPECT_TRUE(torch::equal(second[1], first[0]));
+    EXPECT_TRUE(torch::equal(second[1], first[0]) || torch::equal(second[1], first[2]));
     EXPECT_EQ(encoder->encode({}).sizes(), (std::vector<int64_t>{0, 96}));
 }
 

@@ -9,7 +9,11 @@
 #include "motion/feature_frames.h"
 #include "phase/phase_codec.h"
 
-namespace phasefusion::diffusion {
+namespace phasefusion::model {
+
+using diffusion::ClipSource;
+using diffusion::DiffusionModel;
+using diffusion::SamplerOptions;
 
 // Text (and optionally a start pose) -> raw 263-d features (paper 3.4): sample X with the
 // diffusion model, evaluate the phase signal on the motion circle for any number of frames
@@ -23,6 +27,10 @@ struct MotionRequest {
     SamplerOptions sampler;
 };
 
+// The loop period used when a request gives none: the model's mean te - ts, or 40 frames for models
+// that predate that field.
+double default_period_frames(const DiffusionModel& model);
+
 class MotionGenerator {
   public:
     // MODEL_DIR with pae.pfb and diffusion.pfb.
@@ -34,6 +42,9 @@ class MotionGenerator {
     // X [B, 3, M] -> raw features, B clips of n_frames.
     std::vector<motion::FeatureFrames> decode(const torch::Tensor& X, int n_frames,
                                               double period_frames) const;
+    // X [B, 3, M] -> raw features over any time grid: k, periodic [1, T] (compose/time_grid.h).
+    std::vector<motion::FeatureFrames> decode_grid(const torch::Tensor& X, const torch::Tensor& k,
+                                                   const torch::Tensor& periodic) const;
     // The sampled phase parameters X [B, 3, M] alone.
     torch::Tensor sample_phase_params(const MotionRequest& request) const;
 
@@ -45,4 +56,4 @@ class MotionGenerator {
     phase::PhaseCodec codec_;
 };
 
-}  // namespace phasefusion::diffusion
+}  // namespace phasefusion::model

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace phasefusion::diffusion {
+namespace phasefusion::eval {
 
 // A quick text-motion agreement check for a trained model on a labelled dataset, without the
 // community evaluator networks (those need HumanML3D's pretrained text-motion encoders). A clip's
@@ -41,4 +41,4 @@ struct DiffusionEvalOptions {
 // The report as a JSON document.
 std::string evaluate_diffusion(const DiffusionEvalOptions& options);
 
-}  // namespace phasefusion::diffusion
+}  // namespace phasefusion::eval

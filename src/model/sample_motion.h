@@ -8,7 +8,7 @@
 
 #include "motion/feature_frames.h"
 
-namespace phasefusion::diffusion {
+namespace phasefusion::model {
 
 // The torch-free face of generation for front ends (the CLI links torch but its files need not
 // include it): one caption -> raw features, through MotionGenerator.
@@ -40,4 +40,4 @@ SampleMotionResult sample_motion(const std::filesystem::path& model_dir, const S
 // The model's pose size (for reading --start-pose before sampling).
 int model_pose_dim(const std::filesystem::path& model_dir);
 
-}  // namespace phasefusion::diffusion
+}  // namespace phasefusion::model

@@ -1,4 +1,4 @@
-#include "diffusion/diffusion_eval.h"
+#include "eval/diffusion_eval.h"
 
 #include <torch/torch.h>
 
@@ -12,12 +12,15 @@
 #include "core/log.h"
 #include "core/runtime.h"
 #include "data/dataset_dir.h"
-#include "diffusion/motion_generator.h"
+#include "model/motion_generator.h"
 #include "io/motion_npy.h"
 #include "motion/hml_layout.h"
 #include "motion/hml_recover.h"
 
-namespace phasefusion::diffusion {
+namespace phasefusion::eval {
+using diffusion::SamplerKind;
+using model::MotionGenerator;
+using model::MotionRequest;
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -217,4 +220,4 @@ std::string evaluate_diffusion(const DiffusionEvalOptions& o) {
     return report.dump(1);
 }
 
-}  // namespace phasefusion::diffusion
+}  // namespace phasefusion::eval

@@ -1,11 +1,14 @@
-#include "diffusion/motion_generator.h"
+#include "model/motion_generator.h"
 
 #include <torch/torch.h>
 
 #include "core/error.h"
 #include "phase/pae_model_file.h"
 
-namespace phasefusion::diffusion {
+namespace phasefusion::model {
+using diffusion::kDiffusionModelFile;
+using diffusion::load_diffusion_model;
+using diffusion::SamplerKind;
 namespace fs = std::filesystem;
 
 MotionGenerator MotionGenerator::load(const fs::path& model_dir, const ClipSource& clip) {
@@ -43,19 +46,30 @@ torch::Tensor MotionGenerator::sample_phase_params(const MotionRequest& r) const
     return model_.sample_phase_params(r.captions, poses, r.sampler);
 }
 
+double default_period_frames(const DiffusionModel& model) {
+    return model.period_frames > 0 ? model.period_frames : 40.0;
+}
+
 std::vector<motion::FeatureFrames> MotionGenerator::decode(const torch::Tensor& X, int n_frames,
                                                            double period) const {
     PF_EXPECT_INPUT(n_frames >= 1 && n_frames <= 100000, (Where{"", 0, "--frames"}),
                     "frames must be in [1, 100000], got {}", n_frames);
-    if (period <= 0) period = model_.period_frames > 0 ? model_.period_frames : 40.0;
+    if (period <= 0) period = default_period_frames(model_);
     PF_EXPECT_INPUT(period >= 1 && period <= 100000, (Where{"", 0, "--period"}),
                     "period must be in [1, 100000] frames, got {}", period);
-    torch::NoGradGuard no_grad;
     auto [k, periodic] = phase::PhaseCodec::looped_time(n_frames, period);  // [1, T]
-    const int64_t B    = X.size(0);
+    return decode_grid(X, k, periodic);
+}
+
+std::vector<motion::FeatureFrames> MotionGenerator::decode_grid(const torch::Tensor& X, const torch::Tensor& k,
+                                                                const torch::Tensor& periodic) const {
+    PF_CHECK(k.dim() == 2 && k.size(0) == 1 && periodic.sizes() == k.sizes(), "k and periodic must be [1, T]");
+    torch::NoGradGuard no_grad;
+    const int64_t B  = X.size(0);
+    const int n_frames = static_cast<int>(k.size(1));
     auto norm = codec_.decode(X, k.expand({B, n_frames}), periodic.expand({B, n_frames}));  // [B, T, D]
     auto mean = torch::tensor(codec_.mean()), std = torch::tensor(codec_.std());
-    auto raw = (norm * std + mean).contiguous();
+    auto raw  = (norm * std + mean).contiguous();
     std::vector<motion::FeatureFrames> out;
     const int D = codec_.feature_dim();
     for (int64_t b = 0; b < B; ++b) {
@@ -71,16 +85,16 @@ std::vector<motion::FeatureFrames> MotionGenerator::generate(const MotionRequest
     return decode(sample_phase_params(r), r.n_frames, r.period_frames);
 }
 
-}  // namespace phasefusion::diffusion
+}  // namespace phasefusion::model
 
 // sample_motion.h
 #include <nlohmann/json.hpp>
 
 #include "core/runtime.h"
-#include "diffusion/sample_motion.h"
+#include "model/sample_motion.h"
 #include "io/bundle_file.h"
 
-namespace phasefusion::diffusion {
+namespace phasefusion::model {
 
 SampleMotionResult sample_motion(const std::filesystem::path& model_dir, const SampleMotionRequest& q) {
     torch::set_num_threads(q.threads > 0 ? q.threads : runtime_threads());
@@ -103,7 +117,8 @@ SampleMotionResult sample_motion(const std::filesystem::path& model_dir, const S
     int done    = 0;
     if (q.on_step) r.sampler.on_step = [&] { q.on_step(++done, out.n_calls); };
     out.features      = gen.generate(r).front();
-    out.period_frames = q.period_frames > 0 ? q.period_frames : gen.model().period_frames;
+    // The period decode() used, not the model's field (0 on models that predate it).
+    out.period_frames = q.period_frames > 0 ? q.period_frames : default_period_frames(gen.model());
     return out;
 }
 
@@ -118,4 +133,4 @@ int model_pose_dim(const std::filesystem::path& model_dir) {
     return j["pose_dim"].get<int>();
 }
 
-}  // namespace phasefusion::diffusion
+}  // namespace phasefusion::model

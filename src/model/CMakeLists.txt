@@ -1,0 +1,12 @@
+# The model file and the text-to-motion pipeline that generate, sample and serve share.
+add_library(pf_model_file STATIC model_file.cpp)
+target_link_libraries(pf_model_file PUBLIC pf_data pf_io pf_core)
+target_compile_definitions(pf_model_file PRIVATE PF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+pf_set_warnings(pf_model_file)
+
+if(PF_WITH_TORCH)
+    add_library(pf_model STATIC motion_generator.cpp text_to_motion.cpp)
+    target_link_libraries(pf_model PUBLIC pf_model_file pf_compose pf_diffusion pf_phase pf_motion)
+    pf_use_torch(pf_model)
+    pf_set_warnings(pf_model)
+endif()
