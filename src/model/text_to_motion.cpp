@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <optional>
 
 #include "core/error.h"
@@ -85,10 +86,12 @@ std::vector<std::string> TextToMotion::unknown_words(const std::string& text) co
 
 compose::SegmentTiming TextToMotion::predict_timing(const std::string& text) const {
     const auto t = impl_->diffusion().predict_timing({text}).front();
+    // The head's output is a regression: keep it inside what a time grid can use (an untrained or
+    // tiny head can say 0.9 frames). Models without timing or period get the old default, 40.
     compose::SegmentTiming s;
-    s.period   = t.period > 0 ? t.period : 40.0;  // models without timing or period: the old default
-    s.lead_in  = t.lead_in;
-    s.lead_out = t.lead_out;
+    s.period   = t.period > 0 ? std::clamp(t.period, 2.0, 2000.0) : 40.0;
+    s.lead_in  = std::clamp(t.lead_in, 0.0, 2000.0);
+    s.lead_out = std::clamp(t.lead_out, 0.0, 2000.0);
     return s;
 }
 

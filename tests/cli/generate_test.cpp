@@ -20,11 +20,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// A word-vector file in the npm package's layout: 4-d vectors, "walk" and "stroll" close together.
+// A word-vector file in the npm package's layout: 4-d vectors, "walks" and "ambles" close together.
 fs::path write_vectors(const TempDir& dir) {
     const std::string text = R"({"precision":8,"dimensions":4,"size":7,"words":[],"vectors":{
         "a":[0.1,0.0,0.2,0.0,0.3,0],"person":[0.5,0.1,0.0,0.2,0.6,1],"walks":[1.0,0.9,0.0,0.1,1.4,2],
-        "strolls":[0.95,0.92,0.05,0.1,1.3,3],"runs":[0.0,0.1,1.0,0.9,1.4,4],"the":[0.2,0.2,0.2,0.2,0.4,5],
+        "ambles":[0.95,0.92,0.05,0.1,1.3,3],"runs":[0.0,0.1,1.0,0.9,1.4,4],"the":[0.2,0.2,0.2,0.2,0.4,5],
         "jogs":[0.05,0.1,0.95,0.9,1.3,6]},"unkVector":[0,0,0,0]})";
     write_file_atomic(dir / "vectors.json", text);
     return dir / "vectors.json";
@@ -158,7 +158,7 @@ TEST_F(Generate, InfoPrintsLicenceVocabularyAndCaptions) {
     // Caption words plus the 3 most frequent vector words (text_vocab_top) beyond them.
     EXPECT_NE(std::find(v.begin(), v.end(), "walks"), v.end());
     EXPECT_NE(std::find(v.begin(), v.end(), "a"), v.end());
-    EXPECT_EQ(std::find(v.begin(), v.end(), "jogs"), v.end()) << "beyond text_vocab_top";
+    EXPECT_EQ(std::find(v.begin(), v.end(), "ambles"), v.end()) << "beyond text_vocab_top, in no caption";
 }
 
 TEST_F(Generate, UnknownWordsAreNamedOnStderr) {
