@@ -95,6 +95,8 @@ TEST(Sample, SeededFeaturesAndJointsAndCleanFailures) {
     auto side = nlohmann::json::parse(read_file(dir / "a.npy.json"));
     EXPECT_EQ(side["seed"].get<int>(), 3);
     EXPECT_EQ(side["text"], "a person walks");
+    // The period decode used (the model's mean te - ts here), never a 0 from the model file.
+    EXPECT_GE(side["period_frames"].get<double>(), 1.0);
 
     // A start pose: a [T, 263] clip (its last frame) works; a wrong width is refused, nothing written.
     std::string frame(263 * 4 * 2, '\0');
