@@ -1,6 +1,6 @@
 # The model file and the text-to-motion pipeline that generate, sample and serve share.
 add_library(pf_model_file STATIC model_file.cpp)
-target_link_libraries(pf_model_file PUBLIC pf_data pf_io pf_core)
+target_link_libraries(pf_model_file PUBLIC pf_data pf_io pf_text_words pf_core)
 target_compile_definitions(pf_model_file PRIVATE PF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pf_set_warnings(pf_model_file)
 

@@ -2,13 +2,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdlib>
+#include <unordered_set>
 #include <set>
 
 #include "core/error.h"
 #include "core/sha256.h"
 #include "data/dataset_dir.h"
 #include "io/bundle_file.h"
+#include "text/word_vectors.h"
+#include "text/word_vocabulary.h"
 
 namespace phasefusion::model {
 namespace fs = std::filesystem;
@@ -43,6 +47,63 @@ void copy_entry(const io::BundleReader& r, const std::string& from, io::BundleWr
         w.add_f16(to, t.shape, v);
     else
         w.add_f32(to, t.shape, v);
+}
+
+struct Extension {
+    std::string vocabulary;     // the serialized, extended vocabulary
+    std::vector<float> table;   // [V', dim]
+    std::vector<int64_t> shape;
+    size_t added = 0;
+};
+
+Extension extend_vocabulary(const io::BundleReader& diff, const std::vector<std::string>& captions,
+                            const PackOptions& o) {
+    Extension e;
+    e.vocabulary = diff.bytes("text.vocabulary");
+    auto t       = diff.tensor("text.word_vectors");
+    PF_EXPECT_INPUT(t.shape.size() == 2, (Where{diff.source(), 0, "entry text.word_vectors"}), "expected [V, dim]");
+    e.shape = t.shape;
+    e.table = diff.f32("text.word_vectors", {-1, -1});
+    const auto dim = static_cast<size_t>(t.shape[1]);
+    auto vocab     = text::WordVocabulary::parse(e.vocabulary, diff.source());
+    std::unordered_set<std::string> have;
+    for (int i = 0; i < vocab.size(); ++i) have.insert(vocab.word(i));
+    // The captions' words, as the encoder splits them, with their rows.
+    std::vector<const float*> anchors;
+    std::unordered_set<std::string> seen;
+    for (const auto& c : captions)
+        for (const auto& w : text::WordVocabulary::split_words(c)) {
+            const int id = vocab.encode(w, 1).front();
+            if (id >= 2 && seen.insert(w).second) anchors.push_back(&e.table[static_cast<size_t>(id) * dim]);
+        }
+    PF_EXPECT_INPUT(!anchors.empty(), (Where{"", 0, "--data"}), "no caption word has a vector; pass the training data");
+    auto norm = [&](const float* v) {
+        double s = 0;
+        for (size_t k = 0; k < dim; ++k) s += static_cast<double>(v[k]) * v[k];
+        return std::sqrt(s);
+    };
+    std::vector<double> anchor_norms;
+    for (const float* a : anchors) anchor_norms.push_back(norm(a));
+    text::WordVectors wv = text::read_wink_word_vectors(o.word_vectors, o.search_top, {});
+    PF_EXPECT_INPUT(static_cast<size_t>(wv.dim) == dim, (Where{o.word_vectors.string(), 0, "dimensions"}),
+                    "{} dimensions, the model's word vectors have {}", wv.dim, dim);
+    for (size_t i = 0; i < wv.words.size() && e.added < o.extra_words; ++i) {
+        if (have.count(wv.words[i])) continue;
+        const float* v  = wv.row(i);
+        const double nv = norm(v);
+        double best     = -1;
+        for (size_t a = 0; a < anchors.size() && best < o.extra_min_cosine; ++a) {
+            double dot = 0;
+            for (size_t k = 0; k < dim; ++k) dot += static_cast<double>(v[k]) * anchors[a][k];
+            best = std::max(best, dot / (nv * anchor_norms[a] + 1e-12));
+        }
+        if (best < o.extra_min_cosine) continue;
+        e.vocabulary += "\n" + wv.words[i];
+        e.table.insert(e.table.end(), v, v + dim);
+        ++e.added;
+    }
+    e.shape[0] += static_cast<int64_t>(e.added);
+    return e;
 }
 
 bool is_decoder_entry(const std::string& name) {  // as phase::is_pae_decoder_entry, without torch
@@ -102,8 +163,33 @@ PackSummary pack_model(const PackOptions& o) {
             s.decoder_parameters += n_values(pae.tensor(name));
         }
     }
+    const bool extend = !o.word_vectors.empty() && o.extra_words > 0;
+    PF_EXPECT_INPUT(!extend || diff.has("text.word_vectors"), (Where{diff_path.string(), 0, "text.word_vectors"}),
+                    "this model learned its word embeddings; only a model with frozen word vectors can be extended");
+    Extension ext;
+    if (extend) {
+        ext           = extend_vocabulary(diff, captions, o);
+        s.words_added = ext.added;
+        doc["vocabulary_extension"] = {{"words_added", ext.added},
+                                       {"source", o.word_vectors.filename().string()},
+                                       {"search_top", o.search_top},
+                                       {"min_cosine_to_a_caption_word", o.extra_min_cosine}};
+        w.set_json(doc.dump());
+    }
     for (const auto& name : diff.names()) {
         if (name.rfind("optimizer.", 0) == 0) continue;
+        if (extend && name == "text.vocabulary") {
+            w.add_bytes("diffusion." + name, ext.vocabulary);
+            continue;
+        }
+        if (extend && name == "text.word_vectors") {
+            if (o.fp16)
+                w.add_f16("diffusion." + name, ext.shape, ext.table);
+            else
+                w.add_f32("diffusion." + name, ext.shape, ext.table);
+            s.word_vector_values += static_cast<long long>(ext.table.size());
+            continue;
+        }
         const bool stats = name.rfind("stats.", 0) == 0;
         copy_entry(diff, name, w, "diffusion." + name, o.fp16 && !stats);
         if (diff.tensor(name).dtype == io::BundleDType::U8 || stats) continue;

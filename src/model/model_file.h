@@ -25,10 +25,20 @@ struct PackOptions {
     std::string name, licence;
     std::string provenance_json = "{}";  // merged into "provenance" beside the trainers' records
     bool fp16 = true;                    // weights in half precision (statistics stay F32)
+    // Vocabulary extension: the word vectors are frozen, so a word added to the table after
+    // training reads exactly as it would have if it had been there all along. Up to extra_words
+    // words of the search_top most frequent ones in word_vectors whose vector lies within
+    // extra_min_cosine of some caption word's are appended, most frequent first: motion verbs are
+    // rare in GloVe's corpus ("strolls" ranks 53,604th) but close to the captions' ("walks").
+    std::filesystem::path word_vectors;  // empty: no extension
+    size_t extra_words      = 0;
+    size_t search_top       = 200000;
+    double extra_min_cosine = 0.5;
 };
 
 struct PackSummary {
     size_t file_bytes = 0;
+    size_t words_added = 0;
     long long decoder_parameters = 0, denoiser_parameters = 0, text_parameters = 0, timing_parameters = 0,
               word_vector_values = 0;
 };
