@@ -44,11 +44,15 @@ class Generate : public ::testing::Test {
         write_file_atomic(*dir_ / "gen.json", c.dump());
         auto t = run(train_diffusion_args(model_, *dir_ / "gen.json"), 300);
         ASSERT_EQ(t.exit_code, 0) << t.describe();
-        for (const auto& [name, extra] : {std::pair<std::string, std::string>{"m16.pfb", ""}, {"m32.pfb", "--fp32"}}) {
+        for (const auto& [name, extra] : {std::pair<std::string, std::string>{"m16.pfb", ""}, {"m32.pfb", "--fp32"},
+                                          {"ext.pfb", "--word-vectors"}}) {
             std::vector<std::string> a = {"pack-model", "--model-dir", model_.string(), "--data",
                                           tiny_dataset().string(), "--out", (*dir_ / name).string(),
                                           "--name", "tiny", "--licence", "CC BY-NC 4.0 (test)"};
             if (!extra.empty()) a.push_back(extra);
+            if (extra == "--word-vectors")
+                a.insert(a.end(), {(*dir_ / "vectors.json").string(), "--extra-words", "10", "--extra-min-cosine",
+                                   "0.99"});
             auto p = run(a, 120);
             ASSERT_EQ(p.exit_code, 0) << p.describe();
         }
@@ -159,6 +163,26 @@ TEST_F(Generate, InfoPrintsLicenceVocabularyAndCaptions) {
     EXPECT_NE(std::find(v.begin(), v.end(), "walks"), v.end());
     EXPECT_NE(std::find(v.begin(), v.end(), "a"), v.end());
     EXPECT_EQ(std::find(v.begin(), v.end(), "ambles"), v.end()) << "beyond text_vocab_top, in no caption";
+}
+
+// Words appended after training read through the same frozen vectors and projection: "ambles"
+// (cosine 0.9987 to "walks" in the fixture, the only word that close to a caption word) joins, and
+// a prompt of known words generates exactly what the unextended model generates.
+TEST_F(Generate, VocabularyExtensionAddsNearWordsAndChangesNothingElse) {
+    fs::create_directories(*dir_ / "out");
+    auto j = run({"info", "--json", (*dir_ / "ext.pfb").string()});
+    ASSERT_EQ(j.exit_code, 0) << j.describe();
+    auto ext = json::parse(j.out)["vocabulary"];
+    auto base = json::parse(run({"info", "--json", (*dir_ / "m16.pfb").string()}).out)["vocabulary"];
+    ASSERT_EQ(ext.size(), base.size() + 1);
+    EXPECT_EQ(ext.back(), "ambles");
+    ASSERT_EQ(generate({"--frames", "30", "-o", out("base.bvh").string()}).exit_code, 0);
+    ASSERT_EQ(generate({"--frames", "30", "-o", out("ext.bvh").string()}, *dir_ / "ext.pfb").exit_code, 0);
+    EXPECT_EQ(read_file(out("base.bvh")), read_file(out("ext.bvh")));
+    auto r = run({"generate", "a person ambles", "--model", (*dir_ / "ext.pfb").string(), "--steps", "2", "--frames",
+                  "5", "--no-progress", "-o", out("amble.bvh").string()});
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    EXPECT_EQ(r.err.find("does not know"), std::string::npos) << r.err;
 }
 
 TEST_F(Generate, UnknownWordsAreNamedOnStderr) {
