@@ -20,18 +20,16 @@ int main(int argc, char** argv) {
         "bench_generate [--threads N] [--quick]: generate latency, 196 and 1960 frames, joints and BVH\n"
         "  --threads N  threads (default 2)\n  --quick      fewer repetitions\n",
         true);
-    const int threads = args.threads > 0 ? args.threads : 2;
-    const auto path   = model::default_model_path();
-    auto gen          = model::TextToMotion::load(path);
-    const int reps    = args.quick ? 3 : 9;
-    double ms[2][2]   = {};
+    const int threads    = args.threads > 0 ? args.threads : 2;
+    const auto path      = model::default_model_path();
+    auto gen             = model::TextToMotion::load(path);
+    const int reps       = args.quick ? 3 : 9;
+    double ms[2][2]      = {};
     const int lengths[2] = {196, 1960};
     for (int li = 0; li < 2; ++li) {
         for (int bvh = 0; bvh < 2; ++bvh) {
-            model::GenerateRequest q;
-            q.text     = "a person walks forward";
-            q.n_frames = lengths[li];
-            q.threads  = threads;
+            auto q       = model::GenerateRequest::single("a person walks forward", lengths[li]);
+            q.threads    = threads;
             size_t bytes = 0;
             auto t       = bench::time_it(
                 [&] {
@@ -45,11 +43,12 @@ int main(int argc, char** argv) {
                 },
                 reps);
             ms[li][bvh] = t.median_ms;
-            std::printf("{\"case\": \"text_to_%s\", \"frames\": %d, \"batch\": 1, \"threads\": %d, \"steps\": %d, "
-                        "\"median_ms\": %.2f, \"p90_ms\": %.2f, \"min_ms\": %.2f, \"n\": %d, \"output_bytes\": %zu, "
-                        "\"model\": \"%s\"}\n",
-                        bvh ? "bvh" : "joints", lengths[li], threads, q.steps, t.median_ms, t.p90_ms, t.min_ms, t.n,
-                        bytes, gen.info().name.c_str());
+            std::printf(
+                "{\"case\": \"text_to_%s\", \"frames\": %d, \"batch\": 1, \"threads\": %d, \"steps\": %d, "
+                "\"median_ms\": %.2f, \"p90_ms\": %.2f, \"min_ms\": %.2f, \"n\": %d, \"output_bytes\": %zu, "
+                "\"model\": \"%s\"}\n",
+                bvh ? "bvh" : "joints", lengths[li], threads, q.steps, t.median_ms, t.p90_ms, t.min_ms, t.n,
+                bytes, gen.info().name.c_str());
         }
     }
     std::printf("{\"case\": \"ratio_10x_over_1x\", \"joints\": %.3f, \"bvh\": %.3f}\n", ms[1][0] / ms[0][0],

@@ -1,16 +1,17 @@
 // `phasefusion generate TEXT`: the main job. Text in, motion out, with the bundled default model.
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "compose/timeline.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/progress.h"
+#include "data/motion_source.h"
 #include "io/bvh_writer.h"
 #include "io/joints_to_bvh.h"
 #include "io/motion_json.h"
@@ -28,14 +29,54 @@ using nlohmann::json;
 namespace {
 
 struct GenerateFlags {
-    std::string text, model, out, joints, sampler = "ddim";
-    double seconds = 0;
-    int frames     = 0;
+    std::string text, model, out, joints, sampler = "ddim", timeline, start_pose, rig = "auto";
+    std::vector<double> seconds;
+    std::vector<int> frames;
+    std::vector<std::string> then, mix;
+    std::vector<double> mix_weight;
     long long seed = 0;
-    int samples = 1, steps = 50, threads = 0;
-    double guidance = 2.5, eta = 0, period = 0;
-    bool no_progress = false;
+    int samples = 1, steps = 50, threads = 0, blend_frames = -1, start_frame = -1;
+    double guidance = 2.5, eta = 0, period = 0, fps = 20, tempo = 1;
+    bool loop = false, in_place = false, no_join_pose = false, no_progress = false;
+    double pose_guidance = model::kDefaultPoseGuidance;
 };
+
+// The segments the command line gives: TEXT, then one per --then, each taking the --seconds,
+// --frames, --mix and --mix-weight that follow it (before the first --then: TEXT's). CLI11 keeps
+// every occurrence of an option in order, and parse_order() says how they interleave.
+std::vector<compose::TimelineSegment> segments_from_args(const CLI::App& app, const GenerateFlags& f) {
+    std::vector<compose::TimelineSegment> segs(1);
+    segs[0].text  = f.text;
+    size_t i_then = 0, i_sec = 0, i_frames = 0, i_mix = 0, i_weight = 0;
+    for (const CLI::Option* o : app.parse_order()) {
+        const std::string name = o->get_name();
+        auto& cur              = segs.back();
+        if (name == "--then") {
+            compose::TimelineSegment s;
+            s.text = f.then.at(i_then++);
+            segs.push_back(s);
+        } else if (name == "--seconds") {
+            PF_EXPECT_INPUT(cur.seconds == 0 && cur.frames == 0, (Where{"", 0, "--seconds"}),
+                            "segment {} (\"{}\") has two lengths; give one --seconds or --frames per segment",
+                            segs.size(), cur.text);
+            cur.seconds = f.seconds.at(i_sec++);
+        } else if (name == "--frames") {
+            PF_EXPECT_INPUT(cur.seconds == 0 && cur.frames == 0, (Where{"", 0, "--frames"}),
+                            "segment {} (\"{}\") has two lengths; give one --seconds or --frames per segment",
+                            segs.size(), cur.text);
+            cur.frames = f.frames.at(i_frames++);
+        } else if (name == "--mix") {
+            PF_EXPECT_INPUT(!cur.mix, (Where{"", 0, "--mix"}), "segment {} (\"{}\") has two --mix",
+                            segs.size(), cur.text);
+            cur.mix = compose::MixSpec{f.mix.at(i_mix++), 0.5};
+        } else if (name == "--mix-weight") {
+            PF_EXPECT_INPUT(cur.mix, (Where{"", 0, "--mix-weight"}),
+                            "give --mix TEXT before its --mix-weight");
+            cur.mix->weight = f.mix_weight.at(i_weight++);
+        }
+    }
+    return segs;
+}
 
 enum class OutKind { Bvh, Npy, Json };
 
@@ -58,24 +99,72 @@ fs::path sample_path(const fs::path& out, int i, int n) {
 
 RunFn setup_generate(CLI::App& app) {
     auto f = std::make_shared<GenerateFlags>();
-    app.add_option("text", f->text, "What the motion should be, e.g. \"a person walks forward\"")->required();
-    auto* sec = app.add_option("--seconds", f->seconds, "Length in seconds at 20 fps (default 9.8: 196 frames)")
-                    ->check(CLI::Range(0.05, 3600.0));
-    app.add_option("--frames", f->frames, "Length in frames at 20 fps (instead of --seconds)")
-        ->check(CLI::Range(1, 72000))
-        ->excludes(sec);
-    app.add_option("--seed", f->seed, "Random seed: the same request and seed give the same bytes")
+    app.add_option("text", f->text, "What the motion should be, e.g. \"a person walks forward\"");
+    app.add_option("--seconds", f->seconds,
+                   "Length of the segment before it in seconds (default 9.8); repeatable, one per segment")
+        ->check(CLI::Range(0.05, 3600.0))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    app.add_option("--frames", f->frames, "Length of the segment in frames at --fps (instead of --seconds)")
+        ->check(CLI::Range(1, 864000))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    app.add_option("--then", f->then,
+                   "Another prompt after the one before, starting from the pose it ends in; repeatable, each "
+                   "followed by its own --seconds or --frames")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    app.add_option("--timeline", f->timeline,
+                   "A JSON file of segments (texts with seconds or frames, seeds, guidance, blends; see "
+                   "docs/formats.md) instead of TEXT and --then");
+    app.add_option("--mix", f->mix, "Blend the segment's prompt with this one (paper fig. 3)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    app.add_option("--mix-weight", f->mix_weight, "Weight of the --mix prompt, 0..1 (default 0.5)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    app.add_option(
+           "--blend-frames", f->blend_frames,
+           "Frames (at --fps) over which each join cross-fades the two phase signals (0: a cut; default: "
+           "30 frames at 20 fps, shrunk to fit the segments)")
+        ->check(CLI::Range(0, 2000));
+    app.add_option("--fps", f->fps, "Output frame rate, 1..240: read off the phase signal between frames")
+        ->capture_default_str()
+        ->check(CLI::Range(1.0, 240.0));
+    app.add_option("--tempo", f->tempo,
+                   "Play faster (2) or slower (0.5): the time control and root speed scale")
+        ->capture_default_str()
+        ->check(CLI::Range(0.5, 2.0));
+    app.add_flag("--loop", f->loop, "A loop: whole cycles, the last frame flowing into the first");
+    app.add_flag("--in-place", f->in_place, "With --loop: no root travel or turning (for game engines)");
+    app.add_option(
+        "--start-pose", f->start_pose,
+        "Continue from existing motion: a .bvh (through the import rigs) or a .npy of features [T, 263] "
+        "or joints [T, 22, 3] at 20 fps");
+    app.add_option("--start-frame", f->start_frame,
+                   "The frame of --start-pose to start from (default: the last)")
+        ->check(CLI::Range(0, 100000000));
+    app.add_option("--rig", f->rig, "Rig map for a --start-pose BVH: auto, a built-in name or a map file")
+        ->capture_default_str();
+    app.add_flag("--no-join-pose", f->no_join_pose,
+                 "Ablation: sample each --then segment without the pose the one before ends in");
+    app.add_option("--pose-guidance", f->pose_guidance,
+                   "Guidance weight of the pose a segment starts from (the paper's: the same as --guidance)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 20.0));
+    app.add_option("--seed", f->seed,
+                   "Random seed (segment i uses seed + i): the same request and seed give the same bytes")
         ->capture_default_str()
         ->check(CLI::Range(0LL, (1LL << 62)));
     app.add_option("--model", f->model, "Model file (default: the bundled models/phasefusion-default.pfb)");
-    app.add_option("-o,--out", f->out, "Output: OUT.bvh (SMPL-22 skeleton), OUT.npy (263-d features) or OUT.json "
-                                       "(joints per frame, the viewer's format)")
+    app.add_option("-o,--out", f->out,
+                   "Output: OUT.bvh (SMPL-22 skeleton), OUT.npy (263-d features) or OUT.json "
+                   "(joints per frame, the viewer's format)")
         ->required();
     app.add_option("--joints", f->joints, "Also write joint positions, float32 npy [T, 22, 3] (metres)");
-    app.add_option("--samples", f->samples, "Variants to write (seeds K, K+1, ...: OUT.1.bvh, OUT.2.bvh, ...)")
+    app.add_option("--samples", f->samples,
+                   "Variants to write (seeds K, K+1, ...: OUT.1.bvh, OUT.2.bvh, ...)")
         ->capture_default_str()
         ->check(CLI::Range(1, 1000));
-    app.add_option("--steps", f->steps, "DDIM denoising steps")->capture_default_str()->check(CLI::Range(1, 1000));
+    app.add_option("--steps", f->steps, "DDIM denoising steps")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 1000));
     app.add_option("--sampler", f->sampler, "ddim or ddpm (all 1000 steps)")
         ->capture_default_str()
         ->check(CLI::IsMember({"ddim", "ddpm"}));
@@ -85,47 +174,104 @@ RunFn setup_generate(CLI::App& app) {
     app.add_option("--eta", f->eta, "DDIM eta (0: deterministic given the seed's start noise)")
         ->capture_default_str()
         ->check(CLI::Range(0.0, 1.0));
-    app.add_option("--period", f->period, "Frames per cycle, overriding the period the model predicts")
+    app.add_option("--period", f->period,
+                   "Frames (at 20 fps) per cycle, overriding the period the model predicts")
         ->check(CLI::Range(1.0, 100000.0));
     app.add_option("--threads", f->threads, "Threads (default: all cores)")->check(CLI::Range(1, 256));
     app.add_flag("--no-progress", f->no_progress, "No progress bar");
-    return [f]() {
+    return [f, &app]() {
         const auto started = std::chrono::steady_clock::now();
         const OutKind kind = out_kind(f->out);
         if (!f->joints.empty())
             PF_EXPECT_INPUT(fs::path(f->joints).extension() == ".npy", (Where{f->joints, 0, "--joints"}),
                             "must end in .npy");
-        const int frames = f->frames > 0 ? f->frames
-                           : f->seconds > 0 ? std::max(1, static_cast<int>(std::lround(f->seconds * 20.0)))
-                                            : 196;
+        compose::Timeline tl;
+        if (!f->timeline.empty()) {
+            for (const char* o : {"text", "--then", "--seconds", "--frames", "--mix", "--mix-weight"})
+                PF_EXPECT_INPUT(app.count(o) == 0, (Where{f->timeline, 0, o}),
+                                "the timeline file gives the segments; drop {} or --timeline",
+                                std::string(o) == "text" ? "TEXT" : o);
+            tl = compose::read_timeline_file(f->timeline);
+        } else {
+            PF_EXPECT_INPUT(
+                !f->text.empty(), (Where{"", 0, "TEXT"}),
+                "say what the motion should be, e.g. phasefusion generate \"a person walks forward\" "
+                "-o walk.bvh (or give --timeline FILE)");
+            tl.segments = segments_from_args(app, *f);
+        }
+        // Flags given on the command line win over the file's top level.
+        auto pick = [&](const char* flag, auto cli, const auto& file) {
+            return app.count(flag) > 0 || !file ? cli : *file;
+        };
+        const double fps   = pick("--fps", f->fps, tl.fps);
+        const double tempo = pick("--tempo", f->tempo, tl.tempo);
+        const auto seed0   = static_cast<uint64_t>(pick("--seed", static_cast<uint64_t>(f->seed), tl.seed));
+        const double guid  = pick("--guidance", f->guidance, tl.guidance);
+        const int blend    = pick("--blend-frames", f->blend_frames, tl.blend_frames);
+        const bool loop = f->loop || tl.loop, in_place = f->in_place || tl.in_place;
+        PF_EXPECT_INPUT(!in_place || loop, (Where{"", 0, "--in-place"}), "only with --loop");
+
         const fs::path model_path = f->model.empty() ? model::default_model_path() : fs::path(f->model);
         PF_EXPECT_INPUT(fs::exists(model_path), (Where{model_path.string(), 0, "--model"}),
-                        "no model file here{}", f->model.empty() ? " (the bundled default model is missing from "
-                                                                   "this checkout; pass --model FILE)"
-                                                                 : "");
+                        "no model file here{}",
+                        f->model.empty() ? " (the bundled default model is missing from "
+                                           "this checkout; pass --model FILE)"
+                                         : "");
+        const auto& sk = motion::t2m_skeleton();
+        std::vector<float> start_pose;
+        if (!f->start_pose.empty())
+            start_pose = data::pick_frame(data::read_motion_features(f->start_pose, sk, f->rig, 20.0),
+                                          f->start_frame, f->start_pose);
+        else
+            PF_EXPECT_INPUT(app.count("--start-frame") == 0, (Where{"", 0, "--start-frame"}),
+                            "only with --start-pose");
         auto gen = model::TextToMotion::load(model_path);
-        if (auto unknown = gen.unknown_words(f->text); !unknown.empty()) {
-            std::string words;
-            for (const auto& w : unknown) words += (words.empty() ? "" : ", ") + w;
-            log::warn("generate", "the model does not know: {} (read as <unk>; 'phasefusion info {}' lists its "
-                                  "vocabulary)",
-                      words, model_path.string());
-        }
+        for (const auto& s : tl.segments)
+            for (const std::string& text : {s.text, s.mix ? s.mix->text : std::string()})
+                if (auto unknown = gen.unknown_words(text); !unknown.empty()) {
+                    std::string words;
+                    for (const auto& w : unknown) words += (words.empty() ? "" : ", ") + w;
+                    log::warn("generate",
+                              "the model does not know: {} (read as <unk>; 'phasefusion info {}' "
+                              "lists its vocabulary)",
+                              words, model_path.string());
+                }
         const auto& info = gen.info();
-        const auto& sk   = motion::t2m_skeleton();
         PF_EXPECT_INPUT(gen.feature_dim() == sk.feature_dim(), (Where{model_path.string(), 0, "pose_dim"}),
-                        "{} features: generate writes the 22-joint HumanML3D skeleton only", gen.feature_dim());
+                        "{} features: generate writes the 22-joint HumanML3D skeleton only",
+                        gen.feature_dim());
         for (int i = 0; i < f->samples; ++i) {
+            const uint64_t base = seed0 + static_cast<uint64_t>(i);
             model::GenerateRequest q;
-            q.text     = f->text;
-            q.n_frames = frames;
-            q.seed     = static_cast<uint64_t>(f->seed) + static_cast<uint64_t>(i);
-            q.ddpm     = f->sampler == "ddpm";
-            q.steps    = f->steps;
-            q.eta      = f->eta;
-            q.guidance = f->guidance;
-            q.period   = f->period;
-            q.threads  = f->threads;
+            for (size_t k = 0; k < tl.segments.size(); ++k) {
+                const auto& s = tl.segments[k];
+                model::PromptSegment p;
+                p.text         = s.text;
+                p.n_frames     = s.frames > 0 || s.seconds > 0
+                                     ? compose::segment_frames(s, fps)
+                                     : std::max(1, static_cast<int>(std::lround(9.8 * fps)));
+                p.seed         = s.seed ? *s.seed + static_cast<uint64_t>(i) : base + k;
+                p.guidance     = s.guidance ? *s.guidance : guid;
+                p.blend_frames = s.blend_frames ? *s.blend_frames : -1;
+                if (s.mix) {
+                    p.mix_text   = s.mix->text;
+                    p.mix_weight = s.mix->weight;
+                }
+                q.segments.push_back(p);
+            }
+            q.fps           = fps;
+            q.tempo         = tempo;
+            q.loop          = loop;
+            q.in_place      = in_place;
+            q.start_pose    = start_pose;
+            q.join_pose     = !f->no_join_pose;
+            q.pose_guidance = f->pose_guidance;
+            q.blend_frames  = blend;
+            q.ddpm          = f->sampler == "ddpm";
+            q.steps         = f->steps;
+            q.eta           = f->eta;
+            q.period        = f->period;
+            q.threads       = f->threads;
             std::unique_ptr<ProgressBar> bar;
             q.on_step = [&](int done, int total) {
                 if (!bar) bar = std::make_unique<ProgressBar>("generate", total, "step", f->no_progress);
@@ -134,48 +280,91 @@ RunFn setup_generate(CLI::App& app) {
             };
             model::GeneratedMotion m = gen.generate(q);
             const fs::path out       = sample_path(f->out, i, f->samples);
-            json request = {{"text", f->text},         {"frames", frames},       {"seconds", frames / 20.0},
-                            {"fps", 20.0},             {"seed", q.seed},         {"sampler", f->sampler},
-                            {"steps", m.n_denoiser_calls}, {"guidance", f->guidance}, {"eta", f->eta},
-                            {"period_override", f->period}};
-            json timing = {{"predicted", {{"period", m.predicted.period},
-                                          {"lead_in", m.predicted.lead_in},
-                                          {"lead_out", m.predicted.lead_out}}},
-                           {"used", {{"ts", m.grid.ts}, {"te", m.grid.te}, {"cycles", m.grid.n_cycles},
-                                     {"period", m.grid.period}}}};
+            const int frames         = m.joints.n_frames;
+            json segs = json::array(), req_segs = json::array();
+            for (size_t k = 0; k < m.segments.size(); ++k) {
+                const auto& g = m.segments[k];
+                const auto& p = q.segments[k];
+                json timing   = {{"predicted",
+                                  {{"period", g.predicted.period},
+                                   {"lead_in", g.predicted.lead_in},
+                                   {"lead_out", g.predicted.lead_out}}},
+                                 {"used",
+                                  {{"ts", g.grid.ts},
+                                   {"te", g.grid.te},
+                                   {"cycles", g.grid.n_cycles},
+                                   {"period", g.grid.period}}}};
+                json seg      = {{"text", g.text},
+                                 {"start_frame", g.start_frame},
+                                 {"end_frame", g.end_frame},
+                                 {"timing", timing}};
+                if (k > 0) seg["blend_frames"] = g.blend_frames;
+                json rs = {
+                    {"text", p.text}, {"frames", p.n_frames}, {"seed", p.seed}, {"guidance", p.guidance}};
+                if (!p.mix_text.empty()) {
+                    seg["mix"] = rs["mix"] = {{"text", p.mix_text}, {"weight", p.mix_weight}};
+                }
+                segs.push_back(seg);
+                req_segs.push_back(rs);
+            }
+            const auto& first = q.segments.front();
+            json request      = {{"text", first.text},
+                                 {"frames", frames},
+                                 {"seconds", frames / fps},
+                                 {"fps", fps},
+                                 {"tempo", tempo},
+                                 {"seed", first.seed},
+                                 {"sampler", f->sampler},
+                                 {"steps", m.n_denoiser_calls},
+                                 {"guidance", first.guidance},
+                                 {"eta", f->eta},
+                                 {"period_override", f->period},
+                                 {"segments", req_segs},
+                                 {"loop", loop},
+                                 {"in_place", in_place},
+                                 {"join_pose", q.join_pose},
+                                 {"pose_guidance", f->pose_guidance},
+                                 {"start_pose", f->start_pose},
+                                 {"start_frame", f->start_frame},
+                                 {"timeline", f->timeline}};
+            if (loop) request["loop_cycles"] = m.loop_cycles;
             json provenance = {{"request", request},
-                               {"model", {{"name", info.name}, {"sha256", info.digest}, {"licence", info.licence},
-                                          {"file", fs::absolute(model_path).lexically_normal().string()}}},
+                               {"model",
+                                {{"name", info.name},
+                                 {"sha256", info.digest},
+                                 {"licence", info.licence},
+                                 {"file", fs::absolute(model_path).lexically_normal().string()}}},
                                {"program", {{"name", "phasefusion"}, {"version", kPhasefusionVersion}}},
-                               {"timing", timing}};
-            json segments = json::array({{{"text", f->text}, {"start_frame", 0}, {"end_frame", frames},
-                                          {"timing", timing}}});
+                               {"timing", segs.front()["timing"]}};
             // Everything is formatted before anything is written; each file is atomic.
-            if (!f->joints.empty())
-                io::write_joints_npy(sample_path(f->joints, i, f->samples), m.joints);
+            if (!f->joints.empty()) io::write_joints_npy(sample_path(f->joints, i, f->samples), m.joints);
             switch (kind) {
                 case OutKind::Bvh: {
                     io::JointsToBVHOptions bo;
-                    bo.fps = 20.0;
+                    bo.fps = fps;
                     io::write_bvh(out, io::joints_to_bvh(m.joints, sk, bo));
                     break;
                 }
-                case OutKind::Npy: io::write_features_npy(out, m.features); break;
+                case OutKind::Npy:
+                    io::write_features_npy(out, m.features);
+                    break;
                 case OutKind::Json:
-                    io::write_motion_json(out, m.joints, sk, 20.0, segments.dump(), provenance.dump());
+                    io::write_motion_json(out, m.joints, sk, fps, segs.dump(), provenance.dump());
                     break;
             }
             if (kind != OutKind::Json) {
-                json side          = provenance;
-                side["segments"]   = segments;
-                side["output"]     = out.filename().string();
+                json side        = provenance;
+                side["segments"] = segs;
+                side["output"]   = out.filename().string();
                 write_file_atomic(out.string() + ".json", side.dump(1) + "\n");
             }
             const double wall =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-            log::info("generate", "{}: {} frames ({:.1f} s at 20 fps) of \"{}\", seed {}, period {:.1f} frames, "
-                                  "{:.2f} s so far",
-                      out.string(), frames, frames / 20.0, f->text, q.seed, m.grid.period, wall);
+            std::string what = "\"" + first.text + "\"";
+            if (m.segments.size() > 1) what += fmt::format(" and {} more segment(s)", m.segments.size() - 1);
+            if (loop) what += fmt::format(", a loop of {} cycle(s)", m.loop_cycles);
+            log::info("generate", "{}: {} frames ({:.2f} s at {:g} fps) of {}, seed {}, {:.2f} s so far",
+                      out.string(), frames, frames / fps, fps, what, first.seed, wall);
             std::fprintf(stdout, "%s\n", out.string().c_str());
         }
         return 0;

@@ -22,18 +22,20 @@ RunFn setup_sample(CLI::App& app);
 RunFn setup_generate(CLI::App& app);
 RunFn setup_pack_model(CLI::App& app);
 RunFn setup_eval_generate(CLI::App& app);
+RunFn setup_eval_compose(CLI::App& app);
 RunFn setup_eval_diffusion(CLI::App& app);
 #endif
 
 const std::vector<CommandSpec>& all_commands() {
     static const std::vector<CommandSpec> commands = {
 #ifdef PF_HAVE_TORCH
-        {"generate", "Text -> motion (BVH, features npy or joints JSON) with the bundled default model",
+        {"generate", "Text -> motion (BVH, features npy or joints JSON): prompts in sequence, loops, any fps",
          setup_generate},
 #endif
         {"import", "A folder of BVH files + a labels TSV -> a dataset folder in HumanML3D's layout",
          setup_import},
-        {"merge", "Several dataset folders -> one (splits kept per source, Mean/Std over the merged train split)",
+        {"merge",
+         "Several dataset folders -> one (splits kept per source, Mean/Std over the merged train split)",
          setup_merge},
         {"info", "Describe a dataset folder, a motion npy or a BVH file", setup_info},
         {"export", "Features or joint positions npy -> BVH (for Blender, Unity, Unreal)", setup_export},
@@ -50,18 +52,24 @@ const std::vector<CommandSpec>& all_commands() {
          setup_train_diffusion},
         {"pack-model", "Pack a training folder (pae.pfb + diffusion.pfb) into one model file for generate",
          setup_pack_model},
-        {"eval-generate", "Per label: predicted vs real timing, heading drift and speed; nearest clips of prompts",
+        {"eval-generate",
+         "Per label: predicted vs real timing, heading drift and speed; nearest clips of prompts",
          setup_eval_generate},
+        {"eval-compose", "Joins, start poses, loops, fps and tempo of generated motion against real joins",
+         setup_eval_compose},
         {"sample", "Text (and a start pose) -> motion features with the trained diffusion model (paper 3.4)",
          setup_sample},
-        {"eval-diffusion", "Text-motion agreement of a diffusion model on a labelled split, per guidance scale",
+        {"eval-diffusion",
+         "Text-motion agreement of a diffusion model on a labelled split, per guidance scale",
          setup_eval_diffusion},
 #endif
         {"features", "Joint positions npy [T, J, 3] -> HumanML3D features npy [T-1, 263|251]",
          setup_features},
         {"recover", "HumanML3D features npy [T, 263|251] -> joint positions npy [T, J, 3]", setup_recover},
-        {"render", "A motion (generate's .json, joints or features npy) -> a PNG strip of poses", setup_render},
-        {"plot-loss", "Train and validation loss against step from a training log, as a PNG", setup_plot_loss},
+        {"render", "A motion (generate's .json, joints or features npy) -> a PNG strip of poses",
+         setup_render},
+        {"plot-loss", "Train and validation loss against step from a training log, as a PNG",
+         setup_plot_loss},
         {"tokenize", "A caption -> CLIP token ids (openai/CLIP's BPE, exactly), as a line on stdout",
          setup_tokenize},
     };

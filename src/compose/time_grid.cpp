@@ -48,16 +48,35 @@ TimeGrid plan_time_grid(int n_frames, const SegmentTiming& timing) {
         g.n_cycles       = n;
         g.period         = static_cast<double>(span) / n;
     }
+    g.n_frames = n_frames;
     for (int t = 0; t < n_frames; ++t) {
-        if (t < g.ts) {
-            g.k[t] = static_cast<float>(static_cast<double>(t) / g.ts);
-        } else if (t <= g.te) {
-            g.periodic[t] = 1;
-            g.k[t]        = static_cast<float>((t - g.ts) / g.period);
-        } else {
-            g.k[t] = static_cast<float>(static_cast<double>(last - t) / (last - g.te));
-        }
+        const GridPoint p = time_grid_at(g, t);
+        g.k[t]            = p.k;
+        g.periodic[t]     = p.periodic ? 1 : 0;
     }
+    return g;
+}
+
+GridPoint time_grid_at(const TimeGrid& g, double t) {
+    const int last = g.n_frames - 1;
+    if (t < g.ts && g.ts > 0) return {static_cast<float>(t / g.ts), false};
+    if (t <= g.te || g.te >= last) return {static_cast<float>((t - g.ts) / g.period), true};
+    return {static_cast<float>((last - t) / (last - g.te)), false};
+}
+
+TimeGrid loop_time_grid(int n_frames, double period) {
+    PF_EXPECT_INPUT(n_frames >= 1, (Where{"", 0, "frames"}), "must be >= 1, got {}", n_frames);
+    PF_EXPECT_INPUT(std::isfinite(period) && period >= 1, (Where{"", 0, "period"}),
+                    "must be a number of frames >= 1, got {}", period);
+    TimeGrid g;
+    g.n_frames = n_frames;
+    g.ts       = 0;
+    g.te       = n_frames - 1;
+    g.period   = period;
+    g.n_cycles = static_cast<int>(std::lround(n_frames / period));
+    g.k.resize(n_frames);
+    g.periodic.assign(n_frames, 1);
+    for (int t = 0; t < n_frames; ++t) g.k[t] = time_grid_at(g, t).k;
     return g;
 }
 

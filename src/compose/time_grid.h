@@ -26,7 +26,22 @@ struct TimeGrid {
     int ts = 0, te = 0;             // first and last periodic frame
     int n_cycles  = 0;              // whole cycles between ts and te (0: the periodic part is open)
     double period = 0;              // frames per cycle actually used
+    int n_frames  = 0;
 };
+
+// The time control at any frame time t, fractional or outside [0, n_frames - 1] (composition
+// evaluates between frames for other fps and tempos, and past a segment's end to blend its join):
+// inside, exactly what plan_time_grid stores at integer t; outside, the first or last piece
+// continued analytically (a ramp with k < 0, or the next motion circle where the cycles are open).
+struct GridPoint {
+    float k       = 0;
+    bool periodic = false;
+};
+GridPoint time_grid_at(const TimeGrid& grid, double t);
+
+// A loop (paper 3.4, phase repetition with no ramps): every frame on the motion circle, k = t /
+// period, open at both ends so that frame n_cycles * period is frame 0 of the next cycle.
+TimeGrid loop_time_grid(int n_frames, double period);
 
 // BadInput for n_frames < 1 or a period that is not finite and >= 1.
 TimeGrid plan_time_grid(int n_frames, const SegmentTiming& timing);

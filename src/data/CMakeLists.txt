@@ -5,6 +5,7 @@ add_library(pf_data STATIC
     feature_stats.cpp
     importer.cpp
     label_captions.cpp
+    motion_source.cpp
     splits.cpp)
 target_link_libraries(pf_data PUBLIC pf_io Threads::Threads)
 pf_set_warnings(pf_data)

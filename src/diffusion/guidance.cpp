@@ -19,6 +19,24 @@ Condition Condition::cat(const Condition& a, const Condition& b) {
 torch::Tensor guided_x0(const X0Predictor& predict, const torch::Tensor& x_n, const torch::Tensor& n,
                         const Condition& cond, const GuidanceOptions& options) {
     if (options.mode == GuidanceMode::Off) return predict(x_n, n, cond);
+    if (options.pose_scale >= 0 && cond.keep_pose.defined() && cond.keep_pose.any().item<bool>()) {
+        const Condition text_only = cond.without(false, true), uncond = cond.without(true, true);
+        torch::Tensor x0_jc, x0_c, x0_u;
+        if (options.mode == GuidanceMode::Batched) {
+            auto all        = predict(torch::cat({x_n, x_n, x_n}), torch::cat({n, n, n}),
+                                      Condition::cat(Condition::cat(cond, text_only), uncond));
+            const int64_t B = x_n.size(0);
+            x0_jc           = all.slice(0, 0, B);
+            x0_c            = all.slice(0, B, 2 * B);
+            x0_u            = all.slice(0, 2 * B, 3 * B);
+        } else {
+            x0_jc = predict(x_n, n, cond);
+            x0_c  = predict(x_n, n, text_only);
+            x0_u  = predict(x_n, n, uncond);
+        }
+        // Rows without a pose: x0_jc == x0_c, and this is the two-pass formula.
+        return x0_u + options.scale * (x0_c - x0_u) + options.pose_scale * (x0_jc - x0_c);
+    }
     const Condition uncond = cond.without(true, !options.uncond_keeps_pose);
     torch::Tensor x0_cond, x0_uncond;
     if (options.mode == GuidanceMode::Batched) {

@@ -34,10 +34,17 @@ enum class GuidanceMode {
 // x0 = x0_uncond + scale (x0_cond - x0_uncond). The paper's 3.4 contrasts T(j, c) with
 // T(null, null): the unconditional pass drops text and pose, unless uncond_keeps_pose (MDM-style
 // text-only guidance, which keeps the start pose in both passes).
+//
+// pose_scale >= 0 guides text and pose with their own weights (compositional guidance, Liu et al.
+// 2022), from three passes: x0 = x0(null, null) + scale (x0(null, c) - x0(null, null)) +
+// pose_scale (x0(j, c) - x0(null, c)). pose_scale = scale is the paper's formula; smaller values let
+// the text win over a start pose whose content (a raised arm) the new prompt does not want, while
+// the pose still sets where the motion begins. Rows without a pose get the two-pass formula.
 struct GuidanceOptions {
     double scale           = 2.5;
     GuidanceMode mode      = GuidanceMode::Batched;
     bool uncond_keeps_pose = false;
+    double pose_scale      = -1;
 };
 
 // The guided X^0 prediction [B, ...]; identical (up to float rounding) for Batched and Separate.

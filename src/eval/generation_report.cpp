@@ -1,10 +1,9 @@
 #include "eval/generation_report.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "core/progress.h"
 #include "data/dataset_dir.h"
@@ -19,7 +18,7 @@ using nlohmann::json;
 std::vector<double> facing_angles(const std::vector<double>& xyz, int T, int J) {
     // t2m: hips 2 (right) and 1 (left), shoulders 17 (right) and 16 (left).
     std::vector<double> out(static_cast<size_t>(T));
-    auto at = [&](int t, int j, int c) { return xyz[(static_cast<size_t>(t) * J + j) * 3 + c]; };
+    auto at     = [&](int t, int j, int c) { return xyz[(static_cast<size_t>(t) * J + j) * 3 + c]; };
     double prev = 0, offset = 0;
     for (int t = 0; t < T; ++t) {
         const double ax = at(t, 2, 0) - at(t, 1, 0) + at(t, 17, 0) - at(t, 16, 0);
@@ -48,7 +47,8 @@ RootStats root_stats(const std::vector<double>& xyz, int T, int J, double fps) {
     double path           = 0;
     for (int t = 1; t < T; ++t) {
         const double dx = xyz[static_cast<size_t>(t) * J * 3] - xyz[static_cast<size_t>(t - 1) * J * 3];
-        const double dz = xyz[static_cast<size_t>(t) * J * 3 + 2] - xyz[static_cast<size_t>(t - 1) * J * 3 + 2];
+        const double dz =
+            xyz[static_cast<size_t>(t) * J * 3 + 2] - xyz[static_cast<size_t>(t - 1) * J * 3 + 2];
         path += std::hypot(dx, dz);
     }
     r.speed_mps = path / ((T - 1) / fps);
@@ -66,13 +66,14 @@ double median(std::vector<double> v) {
 std::vector<float> ric_rows(const motion::FeatureFrames& f, const motion::HmlLayout& L) {
     std::vector<float> out;
     out.reserve(static_cast<size_t>(f.n_frames) * L.ric.size);
-    for (int t = 0; t < f.n_frames; ++t) out.insert(out.end(), f.row(t) + L.ric.begin, f.row(t) + L.ric.begin + L.ric.size);
+    for (int t = 0; t < f.n_frames; ++t)
+        out.insert(out.end(), f.row(t) + L.ric.begin, f.row(t) + L.ric.begin + L.ric.size);
     return out;
 }
 
 // Smallest mean per-joint distance of a window of `gen` slid along `real` (both [T, (J-1)*3]).
-double aligned_distance(const std::vector<float>& gen, int Tg, const std::vector<float>& real, int Tr, int width,
-                        int window) {
+double aligned_distance(const std::vector<float>& gen, int Tg, const std::vector<float>& real, int Tr,
+                        int width, int window) {
     const int n_joints = width / 3;
     const int W        = std::min({window, Tg, Tr});
     const int g0       = (Tg - W) / 2;
@@ -97,7 +98,7 @@ double aligned_distance(const std::vector<float>& gen, int Tg, const std::vector
 std::string generation_report(const GenerationReportOptions& o) {
     auto gen = model::TextToMotion::load(o.model);
     data::DatasetDir dir(o.data_dir);
-    const auto ids = dir.split_ids(o.split);
+    const auto ids   = dir.split_ids(o.split);
     const double fps = 20.0;
 
     // Labels in first-seen order, with their clips.
@@ -140,8 +141,8 @@ std::string generation_report(const GenerationReportOptions& o) {
         real_T[id]   = f.n_frames;
     }
 
-    ProgressBar bar("eval-generate", static_cast<int64_t>(labels.size() * o.seeds + o.prompts.size()), "motion",
-                    o.quiet);
+    ProgressBar bar("eval-generate", static_cast<int64_t>(labels.size() * o.seeds + o.prompts.size()),
+                    "motion", o.quiet);
     json rows = json::array();
     std::vector<double> all_gen_heading, all_real_heading;
     for (const auto& label : labels) {
@@ -154,20 +155,18 @@ std::string generation_report(const GenerationReportOptions& o) {
             rs.push_back(st.speed_mps);
         }
         std::vector<double> gh, gs;
-        model::GenerateRequest q;
-        q.text     = label;
-        q.n_frames = o.n_frames;
-        q.guidance = o.guidance;
-        q.steps    = o.steps;
-        q.threads  = o.threads;
+        auto q                 = model::GenerateRequest::single(label, o.n_frames);
+        q.segments[0].guidance = o.guidance;
+        q.steps                = o.steps;
+        q.threads              = o.threads;
         compose::SegmentTiming predicted;
         for (int k = 0; k < o.seeds; ++k) {
-            q.seed  = o.seed + static_cast<uint64_t>(k);
-            auto m  = gen.generate(q);
-            auto st = root_stats(m.joints.xyz, m.joints.n_frames, m.joints.n_joints, fps);
+            q.segments[0].seed = o.seed + static_cast<uint64_t>(k);
+            auto m             = gen.generate(q);
+            auto st            = root_stats(m.joints.xyz, m.joints.n_frames, m.joints.n_joints, fps);
             gh.push_back(st.heading_deg_per_10s);
             gs.push_back(st.speed_mps);
-            predicted = m.predicted;
+            predicted = m.segments.front().predicted;
             bar.advance(1);
         }
         auto mean = [](const std::vector<double>& v) {
@@ -178,29 +177,34 @@ std::string generation_report(const GenerationReportOptions& o) {
         rows.push_back({{"label", label},
                         {"n_clips", clips_of[label].size()},
                         {"n_windows", periods[label].size()},
-                        {"timing_data_median", {{"period", median(periods[label])},
-                                                {"lead_in", median(leads_in[label])},
-                                                {"lead_out", median(leads_out[label])}}},
-                        {"timing_predicted", {{"period", predicted.period},
-                                              {"lead_in", predicted.lead_in},
-                                              {"lead_out", predicted.lead_out}}},
-                        {"real", {{"heading_deg_per_10s", rh}, {"speed_mps", rs},
-                                  {"heading_mean", mean(rh)}, {"speed_mean", mean(rs)}}},
-                        {"generated", {{"heading_deg_per_10s", gh}, {"speed_mps", gs},
-                                       {"heading_mean", mean(gh)}, {"speed_mean", mean(gs)}}}});
+                        {"timing_data_median",
+                         {{"period", median(periods[label])},
+                          {"lead_in", median(leads_in[label])},
+                          {"lead_out", median(leads_out[label])}}},
+                        {"timing_predicted",
+                         {{"period", predicted.period},
+                          {"lead_in", predicted.lead_in},
+                          {"lead_out", predicted.lead_out}}},
+                        {"real",
+                         {{"heading_deg_per_10s", rh},
+                          {"speed_mps", rs},
+                          {"heading_mean", mean(rh)},
+                          {"speed_mean", mean(rs)}}},
+                        {"generated",
+                         {{"heading_deg_per_10s", gh},
+                          {"speed_mps", gs},
+                          {"heading_mean", mean(gh)},
+                          {"speed_mean", mean(gs)}}}});
     }
 
     json prompts = json::array();
     for (const auto& text : o.prompts) {
-        model::GenerateRequest q;
-        q.text     = text;
-        q.n_frames = 196;
-        q.guidance = o.guidance;
-        q.steps    = o.steps;
-        q.seed     = o.seed;
-        q.threads  = o.threads;
-        auto m     = gen.generate(q);
-        auto g     = ric_rows(m.features, layout);
+        auto q                 = model::GenerateRequest::single(text, 196, o.seed);
+        q.segments[0].guidance = o.guidance;
+        q.steps                = o.steps;
+        q.threads              = o.threads;
+        auto m                 = gen.generate(q);
+        auto g                 = ric_rows(m.features, layout);
         std::string best_id;
         double best = 1e30;
         for (const auto& id : ids) {
@@ -213,9 +217,10 @@ std::string generation_report(const GenerationReportOptions& o) {
                            {"nearest_clip", best_id},
                            {"nearest_label", label_of[best_id]},
                            {"distance_mm", best * 1000},
-                           {"timing_predicted", {{"period", m.predicted.period},
-                                                 {"lead_in", m.predicted.lead_in},
-                                                 {"lead_out", m.predicted.lead_out}}}});
+                           {"timing_predicted",
+                            {{"period", m.segments.front().predicted.period},
+                             {"lead_in", m.segments.front().predicted.lead_in},
+                             {"lead_out", m.segments.front().predicted.lead_out}}}});
         bar.advance(1);
     }
     bar.finish();

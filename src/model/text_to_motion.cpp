@@ -1,18 +1,22 @@
 #include "model/text_to_motion.h"
 
+#include <fmt/format.h>
 #include <torch/torch.h>
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
 #include <optional>
 
+#include "compose/frame_clock.h"
+#include "compose/phase_mix.h"
+#include "compose/root_motion.h"
 #include "core/error.h"
 #include "core/runtime.h"
 #include "core/sha256.h"
 #include "diffusion/diffusion_model.h"
-#include "model/motion_generator.h"
 #include "io/bundle_file.h"
+#include "model/motion_generator.h"
 #include "motion/hml_recover.h"
 #include "motion/hml_skeleton.h"
 #include "phase/pae_model_file.h"
@@ -52,25 +56,33 @@ TextToMotion TextToMotion::load(const fs::path& model) {
         impl->info         = read_model_info(model);
         io::BundleReader r = io::BundleReader::open(model);
         const json doc     = json::parse(r.json());
-        PF_EXPECT_INPUT(doc.contains("pae") && doc["pae"].contains("config"), (Where{model.string(), 0, "pae.config"}),
-                        "missing");
+        PF_EXPECT_INPUT(doc.contains("pae") && doc["pae"].contains("config"),
+                        (Where{model.string(), 0, "pae.config"}), "missing");
         PF_EXPECT_INPUT(doc.contains("diffusion"), (Where{model.string(), 0, "diffusion"}), "missing");
         codec.emplace(phase::PhaseCodec::from_file(
-            phase::load_pae_model_from(r, doc["pae"]["config"].dump(), "pae.", "pae.", true), model.string()));
+            phase::load_pae_model_from(r, doc["pae"]["config"].dump(), "pae.", "pae.", true),
+            model.string()));
         diff.emplace(diffusion::load_diffusion_model_from(r, doc["diffusion"].dump(), "diffusion."));
     }
-    PF_EXPECT_INPUT(diff->n_phases == codec->n_phases() && diff->pose_dim == codec->feature_dim(),
-                    (Where{model.string(), 0, "n_phases"}),
-                    "the diffusion model ({} phases, {} features) does not fit the PAE ({} phases, {} features)",
-                    diff->n_phases, diff->pose_dim, codec->n_phases(), codec->feature_dim());
+    PF_EXPECT_INPUT(
+        diff->n_phases == codec->n_phases() && diff->pose_dim == codec->feature_dim(),
+        (Where{model.string(), 0, "n_phases"}),
+        "the diffusion model ({} phases, {} features) does not fit the PAE ({} phases, {} features)",
+        diff->n_phases, diff->pose_dim, codec->n_phases(), codec->feature_dim());
     impl->vocabulary = text::WordVocabulary::parse(diff->vocabulary, model.string());
     impl->gen.emplace(std::move(*diff), std::move(*codec));
     return TextToMotion(std::move(impl));
 }
 
-const ModelInfo& TextToMotion::info() const { return impl_->info; }
-int TextToMotion::feature_dim() const { return impl_->codec().feature_dim(); }
-const phase::PhaseCodec& TextToMotion::codec() const { return impl_->codec(); }
+const ModelInfo& TextToMotion::info() const {
+    return impl_->info;
+}
+int TextToMotion::feature_dim() const {
+    return impl_->codec().feature_dim();
+}
+const phase::PhaseCodec& TextToMotion::codec() const {
+    return impl_->codec();
+}
 
 std::vector<std::string> TextToMotion::unknown_words(const std::string& text) const {
     std::vector<std::string> out;
@@ -103,43 +115,238 @@ std::vector<float> TextToMotion::text_feature(const std::string& text) const {
     return std::vector<float>(f.data_ptr<float>(), f.data_ptr<float>() + f.numel());
 }
 
-GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
-    PF_EXPECT_INPUT(q.n_frames >= 1, (Where{"", 0, "--frames"}), "must be >= 1, got {}", q.n_frames);
+GenerateRequest GenerateRequest::single(std::string text, int n_frames, uint64_t seed) {
+    GenerateRequest q;
+    PromptSegment s;
+    s.text     = std::move(text);
+    s.n_frames = n_frames;
+    s.seed     = seed;
+    q.segments = {std::move(s)};
+    return q;
+}
+
+namespace {
+
+void validate_request(const GenerateRequest& q, int feature_dim) {
+    PF_EXPECT_INPUT(!q.segments.empty(), (Where{"", 0, "segments"}), "nothing to generate: give a text");
+    compose::validate_clock({q.fps, q.tempo, 20.0});
     PF_EXPECT_INPUT(q.period == 0 || (q.period >= 1 && q.period <= 100000), (Where{"", 0, "--period"}),
                     "must be a number of frames in [1, 100000], got {}", q.period);
+    PF_EXPECT_INPUT(!q.loop || q.segments.size() == 1, (Where{"", 0, "--loop"}),
+                    "a loop is one prompt; --then and --loop cannot be combined");
+    PF_EXPECT_INPUT(!q.in_place || q.loop, (Where{"", 0, "--in-place"}), "only with --loop");
+    PF_EXPECT_INPUT(q.start_pose.empty() || static_cast<int>(q.start_pose.size()) == feature_dim,
+                    (Where{"", 0, "--start-pose"}), "a start pose has {} values, the model expects {}",
+                    q.start_pose.size(), feature_dim);
+    PF_EXPECT_INPUT(q.blend_frames >= -1 && q.blend_frames <= 2000, (Where{"", 0, "--blend-frames"}),
+                    "must be in [0, 2000], got {}", q.blend_frames);
+    for (size_t i = 0; i < q.segments.size(); ++i) {
+        const auto& s           = q.segments[i];
+        const std::string where = fmt::format("segments[{}]", i);
+        PF_EXPECT_INPUT(s.n_frames >= 1 && s.n_frames <= 1000000, (Where{"", 0, where + ".frames"}),
+                        "must be >= 1, got {}", s.n_frames);
+        PF_EXPECT_INPUT(std::isfinite(s.guidance) && s.guidance >= 0 && s.guidance <= 20,
+                        (Where{"", 0, where + ".guidance"}), "must be in [0, 20], got {}", s.guidance);
+        PF_EXPECT_INPUT(s.blend_frames >= -1 && s.blend_frames <= 2000,
+                        (Where{"", 0, where + ".blend_frames"}), "must be in [0, 2000], got {}",
+                        s.blend_frames);
+        PF_EXPECT_INPUT(
+            s.mix_text.empty() || (std::isfinite(s.mix_weight) && s.mix_weight >= 0 && s.mix_weight <= 1),
+            (Where{"", 0, where + ".mix.weight"}), "must be in [0, 1], got {}", s.mix_weight);
+    }
+}
+
+compose::SegmentTiming lerp_timing(const compose::SegmentTiming& a, const compose::SegmentTiming& b,
+                                   double w) {
+    compose::SegmentTiming t;
+    t.period   = (1 - w) * a.period + w * b.period;
+    t.lead_in  = (1 - w) * a.lead_in + w * b.lead_in;
+    t.lead_out = (1 - w) * a.lead_out + w * b.lead_out;
+    return t;
+}
+
+// The decoder's receptive field is a few frames (5-tap convolutions); a loop decodes this many model
+// frames past each end so that both sides of the seam see the neighbouring cycle.
+constexpr int kLoopContext = 32;
+
+}  // namespace
+
+std::vector<float> TextToMotion::sample_phase_params(const PromptSegment& seg, const std::vector<float>& pose,
+                                                     const GenerateRequest& q) const {
+    // One call per prompt, each from the segment's seed: a mix with weight 0 (1) is then exactly the
+    // first (second) prompt's motion, up to the phasor round trip.
+    auto sample_one = [&](const std::string& text) {
+        MotionRequest r;
+        r.captions = {text};
+        if (!pose.empty()) r.start_poses = {pose};
+        r.sampler.kind           = q.ddpm ? diffusion::SamplerKind::DDPM : diffusion::SamplerKind::DDIM;
+        r.sampler.steps          = q.steps;
+        r.sampler.eta            = q.eta;
+        r.sampler.seed           = seg.seed;
+        r.sampler.guidance.scale = seg.guidance;
+        r.sampler.guidance.mode =
+            seg.guidance == 1.0 ? diffusion::GuidanceMode::Off : diffusion::GuidanceMode::Batched;
+        r.sampler.guidance.pose_scale = q.pose_guidance;
+        if (q.on_step) r.sampler.on_step = [&] { q.on_step(1, 0); };
+        torch::Tensor X = impl_->gen->sample_phase_params(r).contiguous();  // [1, 3, M]
+        return std::vector<float>(X.data_ptr<float>(), X.data_ptr<float>() + X.numel());
+    };
+    std::vector<float> a = sample_one(seg.text);
+    if (seg.mix_text.empty()) return a;
+    return compose::mix_phase_params(a, sample_one(seg.mix_text), seg.mix_weight);
+}
+
+GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
+    validate_request(q, feature_dim());
     torch::set_num_threads(q.threads > 0 ? q.threads : runtime_threads());
     torch::NoGradGuard no_grad;
-    GeneratedMotion out;
-    out.predicted                 = predict_timing(q.text);
-    compose::SegmentTiming timing = out.predicted;
-    if (q.period > 0) timing.period = q.period;
-    out.grid = compose::plan_time_grid(q.n_frames, timing);
+    const auto& codec = impl_->codec();
+    const int M       = codec.n_phases();
+    const double step = compose::FrameClock{q.fps, q.tempo, 20.0}.step();
+    const size_t n    = q.segments.size();
 
-    MotionRequest r;
-    r.captions               = {q.text};
-    r.n_frames               = q.n_frames;
-    r.sampler.kind           = q.ddpm ? diffusion::SamplerKind::DDPM : diffusion::SamplerKind::DDIM;
-    r.sampler.steps          = q.steps;
-    r.sampler.eta            = q.eta;
-    r.sampler.seed           = q.seed;
-    r.sampler.guidance.scale = q.guidance;
-    r.sampler.guidance.mode  = q.guidance == 1.0 ? diffusion::GuidanceMode::Off : diffusion::GuidanceMode::Batched;
-    const int total          = q.ddpm ? impl_->diffusion().config.diffusion_steps : q.steps;
-    int done                 = 0;
-    r.sampler.on_step        = [&] {
+    GeneratedMotion out;
+    out.fps = q.fps;
+    std::vector<int> n_out(n);
+    for (size_t i = 0; i < n; ++i) n_out[i] = q.segments[i].n_frames;
+
+    // Plans: each segment's timing and time grid in model frames, local to its start.
+    out.segments.resize(n);
+    int start = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const auto& s = q.segments[i];
+        auto& g       = out.segments[i];
+        g.text        = s.text;
+        g.predicted   = predict_timing(s.text);
+        if (!s.mix_text.empty())
+            g.predicted = lerp_timing(g.predicted, predict_timing(s.mix_text), s.mix_weight);
+        compose::SegmentTiming timing = g.predicted;
+        if (q.period > 0) timing.period = q.period;
+        if (q.loop) {
+            // Whole cycles nearest the length asked for; the period gives way (not the fps or tempo).
+            const int cycles = std::max(1, static_cast<int>(std::lround(n_out[i] * step / timing.period)));
+            n_out[i]         = std::max(2, static_cast<int>(std::lround(cycles * timing.period / step)));
+            g.grid = compose::loop_time_grid(std::max(1, static_cast<int>(std::lround(n_out[i] * step))),
+                                             n_out[i] * step / cycles);
+            out.loop_cycles = cycles;
+        } else {
+            if (i > 0 || !q.start_pose.empty()) timing.lead_in = 0;  // it starts from a given pose
+            if (i + 1 < n) timing.lead_out = 0;                      // it hands over to the next
+            // The last segment's lead-out ends on the last whole model frame its output reaches, so
+            // that at shared instants every fps reads the same signal (60 fps frame 3j is 20 fps frame j).
+            const int n_model = i + 1 < n ? std::max(1, static_cast<int>(std::lround(n_out[i] * step)))
+                                          : static_cast<int>(std::floor((n_out[i] - 1) * step + 1e-9)) + 1;
+            g.grid            = compose::plan_time_grid(n_model, timing);
+        }
+        g.start_frame = start;
+        start += n_out[i];
+        g.end_frame = start;
+    }
+    const int n_total = start;
+
+    // Joins in model time and their windows, shrunk to fit between the joins beside them.
+    std::vector<double> joins, windows;
+    for (size_t i = 1; i < n; ++i) {
+        const int bf = q.segments[i].blend_frames >= 0 ? q.segments[i].blend_frames : q.blend_frames;
+        double W     = bf >= 0 ? bf * step : kDefaultBlendFrames;
+        W            = std::min({W, n_out[i - 1] * step, n_out[i] * step});
+        joins.push_back(out.segments[i].start_frame * step);
+        windows.push_back(W);
+        out.segments[i].blend_frames = static_cast<int>(std::lround(W / step));
+    }
+
+    // Phase parameters, in order: each later segment from the pose its predecessor reaches at the join.
+    int n_prompts = 0;
+    for (const auto& s : q.segments) n_prompts += s.mix_text.empty() ? 1 : 2;
+    const int total_steps = n_prompts * (q.ddpm ? impl_->diffusion().config.diffusion_steps : q.steps);
+    int done              = 0;
+    GenerateRequest opts  = q;
+    opts.on_step          = [&](int, int) {
         ++done;
-        if (q.on_step) q.on_step(done, total);
+        if (q.on_step) q.on_step(done, total_steps);
     };
-    torch::Tensor X      = impl_->gen->sample_phase_params(r);  // [1, 3, M]
+    auto decode_segment = [&](const std::vector<float>& x, const compose::TimeGrid& grid, int n_frames) {
+        std::vector<float> k(n_frames);
+        std::vector<uint8_t> per(n_frames);
+        for (int t = 0; t < n_frames; ++t) {
+            const auto p = compose::time_grid_at(grid, t);
+            k[t]         = p.k;
+            per[t]       = p.periodic ? 1 : 0;
+        }
+        auto X  = torch::from_blob(const_cast<float*>(x.data()), {1, 3, M}, torch::kFloat);
+        auto kt = torch::from_blob(k.data(), {1, n_frames}, torch::kFloat);
+        auto pt = torch::from_blob(per.data(), {1, n_frames}, torch::kUInt8).to(torch::kBool);
+        return impl_->gen->decode_grid(X, kt, pt).front();  // [n_frames, D] raw, model frames
+    };
+    std::vector<std::vector<float>> X(n);
+    for (size_t i = 0; i < n; ++i) {
+        std::vector<float> pose = i == 0 ? q.start_pose : std::vector<float>{};
+        if (i > 0 && q.join_pose) {
+            const int L = static_cast<int>(std::lround(joins[i - 1] - (i >= 2 ? joins[i - 2] : 0.0))) + 1;
+            // A few frames past the join, so that the pose is not the decoder's padded edge.
+            motion::FeatureFrames f = decode_segment(X[i - 1], out.segments[i - 1].grid, L + 8);
+            pose.assign(f.row(L - 1), f.row(L - 1) + f.dim);
+        }
+        X[i] = sample_phase_params(q.segments[i], pose, opts);
+    }
     out.n_denoiser_calls = done;
 
-    const int T   = q.n_frames;
-    auto k        = torch::from_blob(out.grid.k.data(), {1, T}, torch::kFloat).clone();
-    auto periodic = torch::from_blob(out.grid.periodic.data(), {1, T}, torch::kUInt8).clone().to(torch::kBool);
-    out.features  = std::move(impl_->gen->decode_grid(X, k, periodic).front());
+    // One signal over the whole timeline on the decoder's lattice, then one decoder pass.
+    const int n_read = q.loop ? n_total + 1 : n_total;
+    const auto plan  = compose::plan_lattice(n_read, step, 0, q.loop ? kLoopContext : 0);
+    const int G = plan.density, Tm = plan.n_m;
+    torch::Tensor S;
+    for (size_t i = 0; i < n; ++i) {
+        const double t0 = out.segments[i].start_frame * step;
+        std::vector<float> k(static_cast<size_t>(G) * Tm), w(k.size());
+        std::vector<uint8_t> per(k.size());
+        for (int g = 0; g < G; ++g)
+            for (int m = 0; m < Tm; ++m) {
+                const double t   = plan.time_of(g, m);
+                const auto p     = compose::time_grid_at(out.segments[i].grid, t - t0);
+                const size_t idx = static_cast<size_t>(g) * Tm + m;
+                k[idx]           = p.k;
+                per[idx]         = p.periodic ? 1 : 0;
+                w[idx]           = static_cast<float>(compose::segment_weights(t, joins, windows)[i]);
+            }
+        auto Xi = torch::from_blob(X[i].data(), {1, 3, M}, torch::kFloat).expand({G, 3, M});
+        auto kt = torch::from_blob(k.data(), {G, Tm}, torch::kFloat);
+        auto pt = torch::from_blob(per.data(), {G, Tm}, torch::kUInt8).to(torch::kBool);
+        auto Si = codec.signal(Xi, kt, pt);  // [G, C, Tm]
+        if (n == 1) {
+            S = Si;
+        } else {
+            auto wt = torch::from_blob(w.data(), {G, 1, Tm}, torch::kFloat);
+            S       = S.defined() ? S + wt * Si : wt * Si;
+        }
+    }
+    auto raw =
+        (codec.decode_signal(S) * torch::tensor(codec.std()) + torch::tensor(codec.mean())).contiguous();
+    const int D = codec.feature_dim();
+    motion::FeatureFrames f(n_read, D);
+    const float* base = raw.data_ptr<float>();
+    for (int j = 0; j < n_read; ++j) {
+        const auto& r  = plan.reads[j];
+        const float* a = base + (static_cast<size_t>(r.g0) * Tm + r.m0) * D;
+        const float* b = base + (static_cast<size_t>(r.g1) * Tm + r.m1) * D;
+        float* dst     = f.row(j);
+        for (int c = 0; c < D; ++c) dst[c] = r.w1 == 0.f ? a[c] : a[c] + r.w1 * (b[c] - a[c]);
+    }
+    compose::scale_frame_increments(f, step);
+    if (q.loop) compose::fix_loop_root(f, n_total, q.in_place);
     const auto& sk =
-        out.features.dim == motion::kit_skeleton().feature_dim() ? motion::kit_skeleton() : motion::t2m_skeleton();
-    out.joints = motion::recover_from_ric(out.features, sk.n_joints());
+        f.dim == motion::kit_skeleton().feature_dim() ? motion::kit_skeleton() : motion::t2m_skeleton();
+    motion::JointPositions joints = motion::recover_from_ric(f, sk.n_joints());
+    if (q.loop) {
+        out.loop_next = motion::JointPositions(1, joints.n_joints);
+        for (int j = 0; j < joints.n_joints; ++j) out.loop_next.set(0, j, joints.at(n_total, j));
+        joints.n_frames = n_total;
+        joints.xyz.resize(static_cast<size_t>(n_total) * joints.n_joints * 3);
+        f.n_frames = n_total;
+        f.values.resize(static_cast<size_t>(n_total) * D);
+    }
+    out.features = std::move(f);
+    out.joints   = std::move(joints);
     return out;
 }
 

@@ -18,27 +18,74 @@ class PhaseCodec;
 
 namespace phasefusion::model {
 
-// One prompt to one motion (paper 3.4): text features -> DDIM/DDPM with classifier-free guidance
-// -> phase parameters X -> the time grid of the predicted timing (compose/time_grid.h) -> the
-// signal and the PAE decoder -> 263-d features -> joints. One diffusion call for any length.
-struct GenerateRequest {
+// Defaults chosen by measurement (phasefusion eval-compose, docs/composition.md): the join window in
+// model frames (20 fps), the lowest Peak Jerk and Area Under Jerk of the windows tried (0-30), and
+// the start pose's guidance weight, which keeps most of the pose's smoothing at a third of the
+// paper's drift away from the new prompt.
+inline constexpr int kDefaultBlendFrames     = 30;
+inline constexpr double kDefaultPoseGuidance = 0.5;
+
+// One prompt of a request: its text, its length in output frames, and how it is sampled.
+struct PromptSegment {
     std::string text;
-    int n_frames    = 196;
-    uint64_t seed   = 0;
-    bool ddpm       = false;  // else DDIM
-    int steps       = 50;     // DDIM steps
-    double eta      = 0;
-    double guidance = 2.5;
-    double period   = 0;  // frames; > 0 overrides the predicted period (the ramps stay predicted)
-    int threads     = 0;  // 0: all cores
+    int n_frames     = 196;  // at the request's fps
+    uint64_t seed    = 0;
+    double guidance  = 2.5;
+    int blend_frames = -1;  // the join into this segment, output frames; -1: the request's
+    // Paper fig. 3: blend this prompt's phase parameters with another's (compose/phase_mix.h).
+    std::string mix_text;
+    double mix_weight = 0.5;
+};
+
+// Text to motion (paper 3.4): per segment, text features -> DDIM/DDPM with classifier-free
+// guidance -> phase parameters X -> the time grid of the predicted timing (compose/time_grid.h).
+// Each later segment is sampled conditioned on the pose where the one before it ends (its motion
+// continued one frame past its end); the segments' phase signals are cross-faded over a window
+// centred on each join and the PAE decoder runs once over the whole signal, so the join has no step
+// and the root (integrated from the features' increments) is continuous. Any fps and tempo read the
+// signal at fractional model times (compose/frame_clock.h). One diffusion call per segment and
+// prompt, for any length.
+struct GenerateRequest {
+    std::vector<PromptSegment> segments;  // at least one, played in order
+    double fps   = 20;                    // [1, 240]
+    double tempo = 1;                     // [0.5, 2]
+    // A whole number of cycles whose last frame flows into the first: no ramps, the mean yaw change
+    // removed (constant drift); in_place also removes the root's xz motion and yaw. One segment only.
+    bool loop     = false;
+    bool in_place = false;
+    std::vector<float> start_pose;  // raw feature frame [D] at the model's fps for segment 0; empty: none
+    bool join_pose = true;          // condition later segments on the pose before them (ablation: off)
+    // Guidance weight of a start pose (diffusion/guidance.h, pose_scale); < 0: the segment's text
+    // guidance, the paper's T(j, c) against T(null, null). The default was measured (docs/composition.md):
+    // the paper's weight drags the previous prompt's content (a raised arm) into the next segment.
+    double pose_guidance = kDefaultPoseGuidance;
+    int blend_frames     = -1;     // default window per join, output frames; -1: kDefaultBlendFrames
+    bool ddpm            = false;  // else DDIM
+    int steps            = 50;     // DDIM steps
+    double eta           = 0;
+    double period        = 0;  // model frames; > 0 overrides the predicted period (the ramps stay predicted)
+    int threads          = 0;  // 0: all cores
     std::function<void(int done, int total)> on_step;
+
+    static GenerateRequest single(std::string text, int n_frames, uint64_t seed = 0);
+};
+
+struct GeneratedSegment {
+    std::string text;
+    int start_frame = 0, end_frame = 0;  // output frames [start, end)
+    int blend_frames = 0;                // the window of the join into it, output frames
+    compose::SegmentTiming predicted;    // what the timing head said for the text (mixed if mixed)
+    compose::TimeGrid grid;              // what was used, in model frames
 };
 
 struct GeneratedMotion {
-    motion::FeatureFrames features;   // [T, D] raw
-    motion::JointPositions joints;    // [T, 22, 3] metres, Y up
-    compose::SegmentTiming predicted;  // what the timing head said for the text
-    compose::TimeGrid grid;            // what was used
+    motion::FeatureFrames features;  // [T, D] raw, increments per output frame
+    motion::JointPositions joints;   // [T, 22, 3] metres, Y up
+    std::vector<GeneratedSegment> segments;
+    double fps = 20;
+    // A loop: its cycles and the first frame of the next cycle [1, 22, 3] (the seam's other side).
+    int loop_cycles = 0;
+    motion::JointPositions loop_next;
     int n_denoiser_calls = 0;
 };
 
@@ -51,6 +98,9 @@ class TextToMotion {
     ~TextToMotion();
 
     GeneratedMotion generate(const GenerateRequest& request) const;
+    // The sampled phase parameters of one prompt [3, M] (a, p, o), optionally from a start pose.
+    std::vector<float> sample_phase_params(const PromptSegment& segment, const std::vector<float>& start_pose,
+                                           const GenerateRequest& options) const;
     compose::SegmentTiming predict_timing(const std::string& text) const;
     // Words of the text the model's vocabulary does not have (they read as <unk>).
     std::vector<std::string> unknown_words(const std::string& text) const;

@@ -29,10 +29,19 @@ torch::Tensor PhaseCodec::encode(const torch::Tensor& encoder_input) const {
 
 torch::Tensor PhaseCodec::decode(const torch::Tensor& X, const torch::Tensor& k,
                                  const torch::Tensor& periodic) const {
+    return decode_signal(signal(X, k, periodic));
+}
+
+torch::Tensor PhaseCodec::signal(const torch::Tensor& X, const torch::Tensor& k,
+                                 const torch::Tensor& periodic) const {
     PF_CHECK(X.dim() == 3 && X.size(1) == 3 && X.size(2) == config_.n_phases, "X must be [B, 3, {}]",
              config_.n_phases);
     PhaseParamsTensor p{X.select(1, 0), X.select(1, 1), X.select(1, 2)};
-    return model_->decode(model_->signal(p, k, periodic));
+    return model_->signal(p, k, periodic);
+}
+
+torch::Tensor PhaseCodec::decode_signal(const torch::Tensor& signal) const {
+    return model_->decode(signal);
 }
 
 std::pair<torch::Tensor, torch::Tensor> PhaseCodec::looped_time(int n_frames, double period_frames) {

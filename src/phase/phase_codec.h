@@ -35,6 +35,10 @@ class PhaseCodec {
     // Normalised features [B, T, D] from X [B, 3, M], time control k [B, T] and periodic [B, T]
     // (bool), eq. 2 where periodic, eq. 3 elsewhere.
     torch::Tensor decode(const torch::Tensor& X, const torch::Tensor& k, const torch::Tensor& periodic) const;
+    // decode() in its two halves, for composition: the phase signal S [B, C, T] of X at k, and the
+    // decoder on any signal (blends of several X's signals) -> normalised features [B, T, D].
+    torch::Tensor signal(const torch::Tensor& X, const torch::Tensor& k, const torch::Tensor& periodic) const;
+    torch::Tensor decode_signal(const torch::Tensor& signal) const;
     // Generation: T frames that all lie on the motion circle, k = t / period_frames for t = 0..T-1,
     // so one period of the signal spans period_frames frames (the paper's te - ts). k, periodic [1, T].
     static std::pair<torch::Tensor, torch::Tensor> looped_time(int n_frames, double period_frames);

@@ -232,5 +232,42 @@ TEST(TimeGrid, ContractHoldsOverLengthsPeriodsAndRamps) {
     EXPECT_EQ(n_grids, 15 * 8 * 8 * 8);
 }
 
+// Between and beyond frames: exactly the stored values at integers, the piece's formula between
+// them, and the first or last piece continued outside the clip.
+TEST(TimeGrid, AnyTimeMatchesTheGridAndContinuesItsEnds) {
+    const TimeGrid g = plan_time_grid(100, timing(30, 10, 12));
+    for (int t = 0; t < 100; ++t) {
+        const auto p = time_grid_at(g, t);
+        EXPECT_EQ(p.k, g.k[t]) << t;
+        EXPECT_EQ(p.periodic, g.periodic[t] != 0) << t;
+    }
+    EXPECT_NEAR(time_grid_at(g, g.ts + 0.5 * g.period).k, 0.5, kTol);
+    EXPECT_TRUE(time_grid_at(g, g.ts + 0.5).periodic);
+    EXPECT_NEAR(time_grid_at(g, 0.5 * g.ts).k, 0.5, kTol);
+    EXPECT_NEAR(time_grid_at(g, -g.ts).k, -1.0, kTol);             // the lead-in ramp continued
+    EXPECT_NEAR(time_grid_at(g, 99 + (99 - g.te)).k, -1.0, kTol);  // the lead-out ramp continued
+    // Open cycles run on past the last frame, and back before frame 0 when there is no lead-in.
+    const TimeGrid open = plan_time_grid(100, timing(30, 0, 0));
+    EXPECT_TRUE(time_grid_at(open, 130).periodic);
+    EXPECT_NEAR(time_grid_at(open, 130).k, 130 / open.period, tol(130 / open.period));
+    EXPECT_NEAR(time_grid_at(open, -15).k, -15 / open.period, kTol);
+    EXPECT_TRUE(time_grid_at(open, -15).periodic);
+}
+
+TEST(TimeGrid, LoopIsAllCycleWithFrameNStartingTheNext) {
+    const TimeGrid g = loop_time_grid(90, 30);
+    EXPECT_EQ(g.ts, 0);
+    EXPECT_EQ(g.te, 89);
+    EXPECT_EQ(g.n_cycles, 3);
+    for (int t = 0; t < 90; ++t) {
+        EXPECT_TRUE(g.periodic[t]);
+        EXPECT_NEAR(g.k[t], t / 30.0, kTol);
+    }
+    EXPECT_NEAR(time_grid_at(g, 90).k, 3.0, kTol);
+    EXPECT_TRUE(time_grid_at(g, 90).periodic);
+    EXPECT_THROW(loop_time_grid(0, 30), Error);
+    EXPECT_THROW(loop_time_grid(10, 0.5), Error);
+}
+
 }  // namespace
 }  // namespace phasefusion::compose

@@ -245,6 +245,59 @@ TEST(Denoiser, NullConditionsIgnoreTheirInputs) {
     EXPECT_EQ(d->forward(x, n, a).sizes(), (std::vector<int64_t>{2, 3, 12}));
 }
 
+// The start pose is a real input: a kept pose changes the prediction, and which pose it is matters
+// (a dropped one is ignored, as above).
+TEST(Denoiser, KeptPoseChangesTheOutput) {
+    torch::manual_seed(5);
+    auto c = tiny_config();
+    Denoiser d(c, 12, 16, 10);
+    d->eval();
+    torch::NoGradGuard ng;
+    auto x    = torch::randn({2, 3, 12});
+    auto n    = torch::tensor(std::vector<int64_t>{3, 70});
+    auto text = torch::randn({2, 16});
+    Condition dropped{text, torch::randn({2, 10}), torch::ones({2}, torch::kBool),
+                      torch::zeros({2}, torch::kBool)};
+    Condition kept       = dropped;
+    kept.keep_pose       = torch::ones({2}, torch::kBool);
+    Condition other      = kept;
+    other.pose           = kept.pose + 1.0;
+    const auto y_dropped = d->forward(x, n, dropped), y_kept = d->forward(x, n, kept),
+               y_other = d->forward(x, n, other);
+    // Outputs are O(1); a pose that reaches the network moves them by far more than float rounding.
+    EXPECT_GT((y_kept - y_dropped).abs().max().item<double>(), 1e-3);
+    EXPECT_GT((y_kept - y_other).abs().max().item<double>(), 1e-3);
+}
+
+// Compositional guidance (pose_scale): pose_scale = scale is the paper's two-pass formula, and a row
+// without a pose gets the two-pass formula whatever pose_scale says.
+TEST(Guidance, PoseScaleEqualToScaleIsThePaperFormula) {
+    torch::manual_seed(6);
+    auto c = tiny_config();
+    Denoiser d(c, 12, 16, 10);
+    d->eval();
+    X0Predictor predict = [&](const torch::Tensor& x, const torch::Tensor& n, const Condition& cond) {
+        torch::NoGradGuard ng;
+        return d->forward(x, n, cond);
+    };
+    Condition cond{torch::randn({3, 16}), torch::randn({3, 10}), torch::ones({3}, torch::kBool),
+                   torch::tensor(std::vector<uint8_t>{1, 1, 0}).to(torch::kBool)};
+    auto x = torch::randn({3, 3, 12});
+    auto n = torch::tensor(std::vector<int64_t>{2, 40, 90});
+    GuidanceOptions paper, same, weak;
+    same.pose_scale = paper.scale;
+    weak.pose_scale = 0.5;
+    const auto a = guided_x0(predict, x, n, cond, paper), b = guided_x0(predict, x, n, cond, same);
+    EXPECT_TRUE(torch::allclose(a, b, 1e-5, 1e-5)) << (a - b).abs().max().item<double>();
+    const auto w = guided_x0(predict, x, n, cond, weak);
+    EXPECT_GT((w.slice(0, 0, 2) - a.slice(0, 0, 2)).abs().max().item<double>(), 1e-3);  // posed rows move
+    EXPECT_TRUE(
+        torch::allclose(w.slice(0, 2, 3), a.slice(0, 2, 3), 1e-5, 1e-5));  // the pose-free row does not
+    GuidanceOptions separate = weak;
+    separate.mode            = GuidanceMode::Separate;
+    EXPECT_TRUE(torch::allclose(w, guided_x0(predict, x, n, cond, separate), 1e-5, 1e-5));
+}
+
 TEST(PhaseLatent, CartesianRoundTripKeepsAmplitudeAndPhaseModuloOne) {
     torch::manual_seed(4);
     auto a = torch::rand({5, 7}) + 0.1, p = torch::rand({5, 7}) * 3 - 1.5, o = torch::randn({5, 7});

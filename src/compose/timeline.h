@@ -1,0 +1,88 @@
+#pragma once
+
+// A timeline: the prompts of one `generate --timeline` run, in order, each with its length and
+// optional per-segment sampling settings, and the JSON file that holds it (docs/formats.md,
+// "Timeline files"). Plain data, torch-free; the pipeline in model/ turns it into motion.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace phasefusion::compose {
+
+// The allowed ranges, shared by the parser, validate_timeline and the CLI flags that set the same
+// settings, so that a file and a flag accept the same values.
+inline constexpr int kTimelineMaxSegments    = 256;
+inline constexpr double kTimelineMaxSeconds  = 3600;   // one segment
+inline constexpr int kTimelineMaxFrames      = 72000;  // one segment: an hour at 20 fps
+inline constexpr double kTimelineMinFps      = 1;
+inline constexpr double kTimelineMaxFps      = 240;
+inline constexpr double kTimelineMinTempo    = 0.5;
+inline constexpr double kTimelineMaxTempo    = 2;
+inline constexpr double kTimelineMaxGuidance = 20;
+inline constexpr int kTimelineMaxBlendFrames = 200;
+inline constexpr uint64_t kTimelineMaxSeed   = uint64_t{1} << 62;
+
+// A second prompt whose conditioning is blended into a segment's: weight 0 is the segment's own
+// text only, 1 this text only.
+struct MixSpec {
+    std::string text;     // non-empty after trimming
+    double weight = 0.5;  // [0, 1]
+
+    bool operator==(const MixSpec&) const = default;
+};
+
+struct TimelineSegment {
+    std::string text;  // non-empty after trimming; kept as written
+    // The length: exactly one of the two is set (> 0); the other stays 0.
+    double seconds = 0;               // (0, 3600]
+    int frames     = 0;               // [1, 72000], at the timeline's fps
+    std::optional<uint64_t> seed;     // [0, 2^62]; default: the timeline's seed + segment index
+    std::optional<double> guidance;   // [0, 20]
+    std::optional<int> blend_frames;  // [0, 200]: the join INTO this segment; an error on segment 0
+    std::optional<MixSpec> mix;       // blend this segment's prompt with another
+
+    bool operator==(const TimelineSegment&) const = default;
+};
+
+// Unset optionals mean "what the command line or the model says".
+struct Timeline {
+    std::vector<TimelineSegment> segments;  // at least 1, at most 256
+    std::optional<double> fps;              // [1, 240]
+    std::optional<double> tempo;            // [0.5, 2]
+    std::optional<uint64_t> seed;           // [0, 2^62]
+    std::optional<double> guidance;         // [0, 20]
+    std::optional<int> blend_frames;        // [0, 200], default for every join
+    bool loop     = false;                  // only with exactly one segment
+    bool in_place = false;                  // only with loop
+
+    bool operator==(const Timeline&) const = default;
+};
+
+// Strict: the text must be one JSON object; every field its JSON type (integers as integer
+// literals); unknown and repeated keys are errors. Each error is BadInput with
+// Where{source, 0, "segments[1].seconds"}-style field paths and a message saying what is wrong and
+// what is allowed.
+Timeline parse_timeline_json(const std::string& text, const std::string& source);
+// BadInput naming the path if it cannot be read or is a folder.
+Timeline read_timeline_file(const std::filesystem::path& path);
+// Canonical: fixed key order, unset optionals and false flags left out, numbers written so that
+// they read back to the same double; parse(to_json(t)) == t for every valid t. BadInput for a
+// timeline validate_timeline refuses.
+std::string timeline_to_json(const Timeline& timeline);
+
+// The checks parse_timeline_json makes on the values, for timelines built in code (from CLI
+// flags); BadInput with the same field paths, under `source`. A length field that is 0 counts as
+// unset.
+void validate_timeline(const Timeline& timeline, const std::string& source = "");
+
+// A segment's length in frames at `fps`: frames, or max(1, lround(seconds * fps)). BadInput for
+// an fps that is not finite and > 0, or a length that does not fit an int.
+int segment_frames(const TimelineSegment& segment, double fps);
+
+// The seed segment `index` samples with: its own, else (the timeline's seed, else `fallback`) +
+// index, so that segments differ and one segment's seed does not shift the others.
+uint64_t segment_seed(const Timeline& timeline, size_t index, uint64_t fallback);
+
+}  // namespace phasefusion::compose

@@ -1,0 +1,64 @@
+// Root increments at other rates, and a loop's root: heading back after each cycle, in place pinned.
+#include "compose/root_motion.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/error.h"
+#include "motion/hml_layout.h"
+#include "motion/hml_recover.h"
+
+namespace phasefusion::compose {
+namespace {
+
+motion::FeatureFrames random_features(int T, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> n(0.f, 0.05f);
+    motion::FeatureFrames f(T, motion::HmlLayout(22).dim);
+    for (float& v : f.values) v = n(rng);
+    return f;
+}
+
+TEST(RootMotion, IncrementsScaleWithTheStepAndNothingElseDoes) {
+    const motion::HmlLayout L(22);
+    auto f       = random_features(10, 1);
+    const auto g = f;
+    scale_frame_increments(f, 1.0 / 3);
+    for (int t = 0; t < 10; ++t)
+        for (int c = 0; c < L.dim; ++c) {
+            const bool inc = (c >= L.root_rot_velocity.begin && c < L.root_rot_velocity.end()) ||
+                             (c >= L.root_linear_velocity.begin && c < L.root_linear_velocity.end()) ||
+                             (c >= L.local_velocity.begin && c < L.local_velocity.end());
+            EXPECT_FLOAT_EQ(f.row(t)[c], inc ? g.row(t)[c] / 3.f : g.row(t)[c]) << L.describe_column(c);
+        }
+    auto h = g;
+    scale_frame_increments(h, 1.0);
+    EXPECT_EQ(h.values, g.values);
+}
+
+// After fix_loop_root the recovered heading after n frames is the heading at frame 0, so a cycle's
+// drift is the same vector every cycle; in place, the root never leaves the origin.
+TEST(RootMotion, LoopRootReturnsTheHeadingAndInPlaceStaysPut) {
+    const motion::HmlLayout L(22);
+    auto f = random_features(41, 2);
+    for (int t = 0; t < 41; ++t) f.row(t)[L.root_rot_velocity.begin] += 0.03f;  // a turning cycle
+    auto travel = f;
+    fix_loop_root(travel, 40, false);
+    double yaw = 0;
+    for (int t = 0; t < 40; ++t) yaw += travel.row(t)[L.root_rot_velocity.begin];
+    EXPECT_NEAR(yaw, 0, 1e-5);
+    for (int t = 0; t < 41; ++t)
+        EXPECT_FLOAT_EQ(travel.row(t)[L.root_linear_velocity.begin], f.row(t)[L.root_linear_velocity.begin]);
+    auto still = f;
+    fix_loop_root(still, 40, true);
+    const auto j = motion::recover_from_ric(still, 22);
+    for (int t = 0; t < 41; ++t) {
+        EXPECT_EQ(j.at(t, 0).x, 0.0);
+        EXPECT_EQ(j.at(t, 0).z, 0.0);
+    }
+    EXPECT_THROW(fix_loop_root(still, 42, false), Error);
+}
+
+}  // namespace
+}  // namespace phasefusion::compose
