@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "compose/root_motion.h"
 #include "compose/timeline.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -37,7 +38,7 @@ struct GenerateFlags {
     long long seed = 0;
     int samples = 1, steps = 50, threads = 0, blend_frames = -1, start_frame = -1;
     double guidance = 2.5, eta = 0, period = 0, fps = 20, tempo = 1;
-    bool loop = false, in_place = false, no_join_pose = false, no_progress = false;
+    bool loop = false, in_place = false, no_join_pose = false, no_progress = false, at_origin = false;
     double pose_guidance = model::kDefaultPoseGuidance;
 };
 
@@ -140,12 +141,15 @@ RunFn setup_generate(CLI::App& app) {
     app.add_option("--start-frame", f->start_frame,
                    "The frame of --start-pose to start from (default: the last)")
         ->check(CLI::Range(0, 100000000));
+    app.add_flag("--at-origin", f->at_origin,
+                 "Keep the output at the origin facing +Z instead of where the --start-pose frame stands");
     app.add_option("--rig", f->rig, "Rig map for a --start-pose BVH: auto, a built-in name or a map file")
         ->capture_default_str();
     app.add_flag("--no-join-pose", f->no_join_pose,
                  "Ablation: sample each --then segment without the pose the one before ends in");
     app.add_option("--pose-guidance", f->pose_guidance,
-                   "Guidance weight of the pose a segment starts from (the paper's: the same as --guidance)")
+                   "Guidance weight of the pose each --then segment starts from (the paper's: the same as "
+                   "--guidance, which --start-pose always uses)")
         ->capture_default_str()
         ->check(CLI::Range(0.0, 20.0));
     app.add_option("--seed", f->seed,
@@ -219,12 +223,16 @@ RunFn setup_generate(CLI::App& app) {
                                          : "");
         const auto& sk = motion::t2m_skeleton();
         std::vector<float> start_pose;
-        if (!f->start_pose.empty())
-            start_pose = data::pick_frame(data::read_motion_features(f->start_pose, sk, f->rig, 20.0),
-                                          f->start_frame, f->start_pose);
-        else
-            PF_EXPECT_INPUT(app.count("--start-frame") == 0, (Where{"", 0, "--start-frame"}),
-                            "only with --start-pose");
+        data::SourceMotion source;
+        int source_frame = -1;
+        if (!f->start_pose.empty()) {
+            source       = data::read_motion_features(f->start_pose, sk, f->rig, 20.0);
+            start_pose   = data::pick_frame(source.features, f->start_frame, f->start_pose);
+            source_frame = f->start_frame < 0 ? source.features.n_frames - 1 : f->start_frame;
+        } else {
+            PF_EXPECT_INPUT(app.count("--start-frame") == 0 && !f->at_origin, (Where{"", 0, "--start-frame"}),
+                            "--start-frame and --at-origin only with --start-pose");
+        }
         auto gen = model::TextToMotion::load(model_path);
         for (const auto& s : tl.segments)
             for (const std::string& text : {s.text, s.mix ? s.mix->text : std::string()})
@@ -279,8 +287,11 @@ RunFn setup_generate(CLI::App& app) {
                 if (done == total) bar->finish();
             };
             model::GeneratedMotion m = gen.generate(q);
-            const fs::path out       = sample_path(f->out, i, f->samples);
-            const int frames         = m.joints.n_frames;
+            // Frame 0 stands where the given frame stands, facing where it faces.
+            if (source_frame >= 0 && !f->at_origin)
+                compose::continue_from(m.joints, source.joints, source_frame);
+            const fs::path out = sample_path(f->out, i, f->samples);
+            const int frames   = m.joints.n_frames;
             json segs = json::array(), req_segs = json::array();
             for (size_t k = 0; k < m.segments.size(); ++k) {
                 const auto& g = m.segments[k];

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "motion/feature_frames.h"
+#include "motion/joint_positions.h"
 
 namespace phasefusion::compose {
 
@@ -14,5 +15,11 @@ void scale_frame_increments(motion::FeatureFrames& features, double step);
 // after a cycle is the heading before it and the xz drift is a constant per cycle. in_place also
 // removes all root xz motion and yaw change: the root stays over the origin, facing +Z.
 void fix_loop_root(motion::FeatureFrames& features, int n_cycle, bool in_place);
+
+// Continuing existing motion (generate --start-pose): generated joints start at the origin facing
+// +Z; this turns them about Y and moves them in xz so that their first frame stands where `source`
+// frame `frame` stands and faces where it faces (the hips' and shoulders' facing, motion/facing.h).
+// Heights are kept: both sides stand on their own floor.
+void continue_from(motion::JointPositions& generated, const motion::JointPositions& source, int frame);
 
 }  // namespace phasefusion::compose

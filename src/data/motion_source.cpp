@@ -7,6 +7,7 @@
 #include "io/npy.h"
 #include "io/rig_map.h"
 #include "motion/hml_features.h"
+#include "motion/hml_recover.h"
 #include "motion/resample.h"
 
 namespace phasefusion::data {
@@ -27,15 +28,18 @@ motion::FeatureFrames features_of(const motion::JointPositions& joints, const mo
 
 }  // namespace
 
-motion::FeatureFrames read_motion_features(const fs::path& path, const motion::HmlSkeleton& sk,
-                                           const std::string& rig, double fps) {
+SourceMotion read_motion_features(const fs::path& path, const motion::HmlSkeleton& sk, const std::string& rig,
+                                  double fps) {
     PF_EXPECT_INPUT(fs::exists(path), (Where{path.string(), 0, "--start-pose"}), "no such file");
     const std::string ext = path.extension().string();
     if (ext == ".bvh") {
         io::BVHFile bvh             = io::read_bvh(path);
         io::RigMap map              = io::select_rig_map(rig, bvh);
         motion::JointPositions smpl = io::bvh_to_smpl(bvh, map);
-        return features_of(motion::resample_linear(smpl, bvh.fps(), fps), sk, path);
+        SourceMotion m;
+        m.joints   = motion::resample_linear(smpl, bvh.fps(), fps);
+        m.features = features_of(m.joints, sk, path);
+        return m;
     }
     PF_EXPECT_INPUT(ext == ".npy", (Where{path.string(), 0, "--start-pose"}),
                     "unknown extension '{}'; use .bvh or .npy (features [T, {}] or joints [T, {}, 3])", ext,
@@ -46,9 +50,11 @@ motion::FeatureFrames read_motion_features(const fs::path& path, const motion::H
         PF_EXPECT_INPUT(std::isfinite(v), (Where{path.string(), 0, "values"}), "non-finite value");
     if ((a.shape.size() == 1 && a.shape[0] == D) ||
         (a.shape.size() == 2 && a.shape[1] == D && a.shape[0] >= 1)) {
-        motion::FeatureFrames f(static_cast<int>(a.values.size() / D), static_cast<int>(D));
-        for (size_t i = 0; i < a.values.size(); ++i) f.values[i] = static_cast<float>(a.values[i]);
-        return f;
+        SourceMotion m;
+        m.features = motion::FeatureFrames(static_cast<int>(a.values.size() / D), static_cast<int>(D));
+        for (size_t i = 0; i < a.values.size(); ++i) m.features.values[i] = static_cast<float>(a.values[i]);
+        m.joints = motion::recover_from_ric(m.features, sk.n_joints());
+        return m;
     }
     PF_EXPECT_INPUT(a.shape.size() == 3 && a.shape[1] == J && a.shape[2] == 3,
                     (Where{path.string(), 0, "shape"}),
@@ -56,7 +62,10 @@ motion::FeatureFrames read_motion_features(const fs::path& path, const motion::H
                     io::shape_to_string(a.shape));
     motion::JointPositions j(static_cast<int>(a.shape[0]), static_cast<int>(J));
     j.xyz.assign(a.values.begin(), a.values.end());
-    return features_of(j, sk, path);
+    SourceMotion m;
+    m.features = features_of(j, sk, path);
+    m.joints   = std::move(j);
+    return m;
 }
 
 std::vector<float> pick_frame(const motion::FeatureFrames& f, int frame, const std::string& source) {

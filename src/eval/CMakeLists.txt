@@ -11,3 +11,11 @@ endif()
 add_library(pf_eval_motion STATIC motion_smoothness.cpp)
 target_link_libraries(pf_eval_motion PUBLIC pf_motion pf_core)
 pf_set_warnings(pf_eval_motion)
+
+# Guo et al. 2022 text-to-motion metrics (R-precision, MM-Dist, FID, Diversity, MultiModality) on
+# embedding arrays: torch-free, for `phasefusion metrics` and its golden tests. No FP contraction,
+# so a -march with FMA cannot change the float32 rounding that mirrors NumPy's.
+add_library(pf_eval_metrics STATIC text_motion_metrics.cpp)
+target_link_libraries(pf_eval_metrics PUBLIC pf_core)
+target_compile_options(pf_eval_metrics PRIVATE -ffp-contract=off)
+pf_set_warnings(pf_eval_metrics)

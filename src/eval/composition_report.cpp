@@ -235,11 +235,11 @@ std::string composition_report(const CompositionReportOptions& o) {
         auto q     = base_request();
         q.segments = {
             model::PromptSegment{prompts[i % prompts.size()], seg_frames, static_cast<uint64_t>(i)}};
-        const auto a    = gen.generate(q);
-        q.start_pose    = pose;
-        const auto b    = gen.generate(q);
-        q.pose_guidance = -1;
-        const auto c    = gen.generate(q);
+        const auto a          = gen.generate(q);
+        q.start_pose          = pose;
+        const auto c          = gen.generate(q);  // the default: the paper's weight for a given pose
+        q.start_pose_guidance = model::kDefaultPoseGuidance;
+        const auto b          = gen.generate(q);  // the weight joins use
         bar.advance(3);
         const double d_with    = ric_distance(b.features, 0, given, 0) * kMm;
         const double d_paper   = ric_distance(c.features, 0, given, 0) * kMm;
@@ -250,13 +250,13 @@ std::string composition_report(const CompositionReportOptions& o) {
         poses.push_back({{"clip", id},
                          {"frame", t},
                          {"prompt", prompts[i % prompts.size()]},
-                         {"first_frame_mm_with_pose", d_with},
-                         {"first_frame_mm_with_pose_paper_guidance", d_paper},
+                         {"first_frame_mm_with_pose", d_paper},
+                         {"first_frame_mm_with_pose_guidance_0.5", d_with},
                          {"first_frame_mm_without_pose", d_without}});
     }
     report["start_pose"] = {{"pairs", poses},
-                            {"mean_mm_with_pose", mean_of(with_pose)},
-                            {"mean_mm_with_pose_paper_guidance", mean_of(with_paper)},
+                            {"mean_mm_with_pose", mean_of(with_paper)},
+                            {"mean_mm_with_pose_guidance_0.5", mean_of(with_pose)},
                             {"mean_mm_without_pose", mean_of(without_pose)}};
 
     // Loops.

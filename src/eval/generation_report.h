@@ -33,7 +33,4 @@ struct GenerationReportOptions {
 
 std::string generation_report(const GenerationReportOptions& options);  // JSON
 
-// Facing angle of every frame (radians, unwrapped) from hips and shoulders of [T, 22, 3] joints.
-std::vector<double> facing_angles(const std::vector<double>& xyz, int n_frames, int n_joints);
-
 }  // namespace phasefusion::eval

@@ -287,7 +287,13 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
             motion::FeatureFrames f = decode_segment(X[i - 1], out.segments[i - 1].grid, L + 8);
             pose.assign(f.row(L - 1), f.row(L - 1) + f.dim);
         }
-        X[i] = sample_phase_params(q.segments[i], pose, opts);
+        if (i == 0 && !q.start_pose.empty()) {
+            GenerateRequest first = opts;
+            first.pose_guidance   = q.start_pose_guidance;
+            X[i]                  = sample_phase_params(q.segments[i], pose, first);
+        } else {
+            X[i] = sample_phase_params(q.segments[i], pose, opts);
+        }
     }
     out.n_denoiser_calls = done;
 

@@ -20,8 +20,8 @@ namespace phasefusion::model {
 
 // Defaults chosen by measurement (phasefusion eval-compose, docs/composition.md): the join window in
 // model frames (20 fps), the lowest Peak Jerk and Area Under Jerk of the windows tried (0-30), and
-// the start pose's guidance weight, which keeps most of the pose's smoothing at a third of the
-// paper's drift away from the new prompt.
+// the guidance weight of the pose a join starts from, which keeps most of the pose's smoothing at a
+// third of the paper's drift away from the new prompt.
 inline constexpr int kDefaultBlendFrames     = 30;
 inline constexpr double kDefaultPoseGuidance = 0.5;
 
@@ -59,12 +59,15 @@ struct GenerateRequest {
     // guidance, the paper's T(j, c) against T(null, null). The default was measured (docs/composition.md):
     // the paper's weight drags the previous prompt's content (a raised arm) into the next segment.
     double pose_guidance = kDefaultPoseGuidance;
-    int blend_frames     = -1;     // default window per join, output frames; -1: kDefaultBlendFrames
-    bool ddpm            = false;  // else DDIM
-    int steps            = 50;     // DDIM steps
-    double eta           = 0;
-    double period        = 0;  // model frames; > 0 overrides the predicted period (the ramps stay predicted)
-    int threads          = 0;  // 0: all cores
+    // The same for a given start_pose: there the pose is what the user asked for, so it is guided as
+    // strongly as the text by default (the paper's formula), which halves its distance to frame 0.
+    double start_pose_guidance = -1;
+    int blend_frames           = -1;     // default window per join, output frames; -1: kDefaultBlendFrames
+    bool ddpm                  = false;  // else DDIM
+    int steps                  = 50;     // DDIM steps
+    double eta                 = 0;
+    double period = 0;  // model frames; > 0 overrides the predicted period (the ramps stay predicted)
+    int threads   = 0;  // 0: all cores
     std::function<void(int done, int total)> on_step;
 
     static GenerateRequest single(std::string text, int n_frames, uint64_t seed = 0);

@@ -1,5 +1,6 @@
 add_library(pf_motion STATIC
     euler.cpp
+    facing.cpp
     hml_features.cpp
     hml_layout.cpp
     hml_mirror.cpp

@@ -372,6 +372,14 @@ TEST_F(Generate, StartPoseAndMixChangeWhatIsSampled) {
     auto b = generate({"--frames", "30", "--start-pose", out("pose_src_j.npy").string(), "--start-frame", "5",
                        "-o", out("posed_j.npy").string()});
     ASSERT_EQ(b.exit_code, 0) << b.describe();
+    // ... and the output's first frame stands where source frame 5 stands (root xz).
+    ASSERT_EQ(generate({"--frames", "30", "--start-pose", out("pose_src_j.npy").string(), "--start-frame",
+                        "5", "-o", out("cont.npy").string(), "--joints", out("cont_j.npy").string()})
+                  .exit_code,
+              0);
+    const auto src = npy(out("pose_src_j.npy")), cont = npy(out("cont_j.npy"));
+    EXPECT_NEAR(cont.values[0], src.values[5 * 66], 1e-6);
+    EXPECT_NEAR(cont.values[2], src.values[5 * 66 + 2], 1e-6);
     EXPECT_TRUE(is_input_error(generate({"--frames", "30", "--start-pose", out("pose_src.npy").string(),
                                          "--start-frame", "40", "-o", out("never.npy").string()}),
                                {"--start-frame", "39"}));

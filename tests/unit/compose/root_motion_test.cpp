@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "core/error.h"
@@ -58,6 +59,33 @@ TEST(RootMotion, LoopRootReturnsTheHeadingAndInPlaceStaysPut) {
         EXPECT_EQ(j.at(t, 0).z, 0.0);
     }
     EXPECT_THROW(fix_loop_root(still, 42, false), Error);
+}
+
+// A clip and its copy turned 30 degrees about Y and moved: continuing from the copy's frame 0 puts
+// the clip exactly onto the copy, every frame.
+TEST(RootMotion, ContinueFromStandsWhereTheSourceFrameStands) {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-0.5, 0.5);
+    motion::JointPositions g(6, 22);
+    for (double& v : g.xyz) v = u(rng);
+    const double th = 30 * M_PI / 180, c = std::cos(th), s = std::sin(th);
+    motion::JointPositions src = g;
+    for (int t = 0; t < 6; ++t)
+        for (int j = 0; j < 22; ++j) {
+            const auto p = g.at(t, j), r = g.at(0, 0);
+            const double x = p.x - r.x, z = p.z - r.z;
+            src.set(t, j, {2.0 + x * c + z * s, p.y, -1.0 - x * s + z * c});
+        }
+    auto placed = g;
+    continue_from(placed, src, 0);
+    for (size_t i = 0; i < placed.xyz.size(); ++i) EXPECT_NEAR(placed.xyz[i], src.xyz[i], 1e-12) << i;
+    // From a later frame: frame 0 lands on that frame's root.
+    auto later = g;
+    continue_from(later, src, 4);
+    EXPECT_NEAR(later.at(0, 0).x, src.at(4, 0).x, 1e-12);
+    EXPECT_NEAR(later.at(0, 0).z, src.at(4, 0).z, 1e-12);
+    EXPECT_EQ(later.at(0, 0).y, g.at(0, 0).y);
+    EXPECT_THROW(continue_from(later, src, 6), Error);
 }
 
 }  // namespace
