@@ -42,16 +42,27 @@ RunFn setup_eval_compose(CLI::App& app) {
         if (!plot->empty()) {
             const auto r = nlohmann::json::parse(report);
             const int B  = r["defaults"]["blend_frames"].get<int>();
-            const std::vector<std::pair<std::string, io::Rgb>> rows = {
-                {"real", {20, 20, 20}},
-                {fmt::format("no pose, blend {}", 0), {220, 140, 20}},
-                {fmt::format("pose guidance 0.5, blend {}", 0), {200, 50, 50}},
-                {fmt::format("pose guidance paper, blend {}", B), {50, 150, 80}},
-                {fmt::format("pose guidance 0.5, blend {}", B), {40, 90, 220}}};
+            // (report key, legend, colour); "" keys name the reference rows.
+            struct Row {
+                std::string key, legend;
+                io::Rgb colour;
+            };
+            const std::vector<Row> rows = {{"real", "real", {20, 20, 20}},
+                                           {"unjoined", "generated, no join", {150, 150, 150}},
+                                           {"no pose, blend 0", "cut, no pose", {220, 140, 20}},
+                                           {"pose guidance 0.5, blend 0", "cut, pose", {200, 50, 50}},
+                                           {fmt::format("pose guidance paper, blend {}", B),
+                                            fmt::format("blend {}, paper", B),
+                                            {50, 150, 80}},
+                                           {fmt::format("pose guidance 0.5, blend {}", B),
+                                            fmt::format("blend {}, default", B),
+                                            {40, 90, 220}}};
             std::vector<io::LineSeries> series;
-            for (const auto& [name, colour] : rows) {
-                const auto& v = name == "real" ? r["real"] : r["transitions"]["variants"][name];
-                io::LineSeries s{name == "real" ? "real joins (mid-clip)" : name, {}, {}, colour};
+            for (const auto& row : rows) {
+                const auto& v = row.key == "real"       ? r["real"]
+                                : row.key == "unjoined" ? r["transitions"]["generated_without_join"]
+                                                        : r["transitions"]["variants"][row.key];
+                io::LineSeries s{row.legend, {}, {}, row.colour};
                 const auto& curve = v["mean_jerk_curve"];
                 const int half    = static_cast<int>(curve.size() + 3) / 2;
                 for (size_t i = 0; i < curve.size(); ++i) {

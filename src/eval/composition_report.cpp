@@ -181,6 +181,7 @@ std::string composition_report(const CompositionReportOptions& o) {
     };
 
     json transitions = json::object();
+    JoinStats unjoined;
     std::vector<JoinStats> per_variant(variants.size());
     for (size_t p = 0; p < pairs.size(); ++p)
         for (int s = 0; s < o.seeds; ++s) {
@@ -188,7 +189,14 @@ std::string composition_report(const CompositionReportOptions& o) {
             auto alone     = base_request();
             alone.segments = {
                 model::PromptSegment{pairs[p].second, seg_frames, static_cast<uint64_t>(s + 1)}};
-            const FeatureFrames ref = gen.generate(alone).features;
+            const auto alone_m      = gen.generate(alone);
+            const FeatureFrames ref = alone_m.features;
+            // Generated motion with no join: its jerk at the same place, the level a join is judged against.
+            const double med  = median_frame_step(alone_m.joints),
+                         step = join_step(alone_m.joints, seg_frames / 2);
+            unjoined.curves.push_back(jerk_curve(alone_m.joints, seg_frames / 2 - half, W - 3));
+            unjoined.step_mm.push_back(step * kMm);
+            unjoined.step_ratio.push_back(med > 0 ? step / med : 0);
             bar.advance(1);
             for (size_t v = 0; v < variants.size(); ++v) {
                 auto q     = base_request();
@@ -218,7 +226,10 @@ std::string composition_report(const CompositionReportOptions& o) {
     }
     json pair_list = json::array();
     for (const auto& [a, b] : pairs) pair_list.push_back({a, b});
-    report["transitions"] = {{"pairs", pair_list}, {"segment_frames", seg_frames}, {"variants", transitions}};
+    report["transitions"] = {{"pairs", pair_list},
+                             {"segment_frames", seg_frames},
+                             {"variants", transitions},
+                             {"generated_without_join", summarize(unjoined, gt_level)}};
 
     // Start poses: 10 real poses (the middle frame of clips spread over the split).
     const std::vector<std::string> prompts = {"a person walks forward", "a person runs", "a person jumps",
