@@ -20,12 +20,14 @@ add_executable(phasefusion
     cmd_merge.cpp
     cmd_render.cpp
     cmd_info.cpp
+    cmd_metrics.cpp
     cmd_plot_loss.cpp
     cmd_recover.cpp
     cmd_tokenize.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(phasefusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(phasefusion PRIVATE pf_data pf_plot pf_text_tokenizer pf_model_file CLI11::CLI11)
+target_link_libraries(phasefusion PRIVATE pf_eval_metrics)
 # The PAE commands need libtorch; a torch-free build (sanitizers, fuzzing) has the rest.
 if(PF_WITH_TORCH)
     target_sources(phasefusion PRIVATE cmd_ablate_pae.cpp cmd_recon.cpp cmd_segments.cpp cmd_train_pae.cpp)

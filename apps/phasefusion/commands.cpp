@@ -11,6 +11,7 @@ RunFn setup_info(CLI::App& app);
 RunFn setup_export(CLI::App& app);
 RunFn setup_plot_loss(CLI::App& app);
 RunFn setup_tokenize(CLI::App& app);
+RunFn setup_metrics(CLI::App& app);
 #ifdef PF_HAVE_TORCH
 RunFn setup_train_pae(CLI::App& app);
 RunFn setup_recon(CLI::App& app);
@@ -72,6 +73,9 @@ const std::vector<CommandSpec>& all_commands() {
          setup_plot_loss},
         {"tokenize", "A caption -> CLIP token ids (openai/CLIP's BPE, exactly), as a line on stdout",
          setup_tokenize},
+        {"metrics",
+         "Guo et al. text-to-motion metrics (R-precision, MM-Dist, FID, diversity) on stored arrays",
+         setup_metrics},
     };
     return commands;
 }

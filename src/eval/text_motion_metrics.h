@@ -82,8 +82,12 @@ FrechetDistance frechet_distance(const ActivationStatistics& real, const Activat
 // tr(sqrtm(a b)) for symmetric positive semi-definite a, b [n, n] (covariances). a b is similar to
 // the symmetric PSD matrix r b r with r = a^(1/2), so its eigenvalues are real and >= 0, and the
 // trace of the principal square root is the sum of their square roots. Eigenvalues of a and of
-// r b r that round below zero are clipped to 0 (they are rounding noise of size eps * |a|). Double
-// precision; about 1.5 s for n = 512. Symmetry is assumed: only the lower triangles are read.
+// r b r that round below zero are clipped to 0 (they are rounding noise of size eps * |a|). The
+// noise left on the zero eigenvalues of a singular product passes through the square root, so a
+// rank-deficient case (fewer samples than dimensions) carries an error near sqrt(eps) |a| per zero
+// eigenvalue: 2e-7 relative on the golden 300 x 512 case, as scipy's sqrtm has its own.
+// Double precision, single-threaded; about 0.5 s for n = 512 on one core here. Symmetry is
+// assumed: only the lower triangles are read.
 double trace_sqrt_product(std::span<const double> a, std::span<const double> b, size_t n);
 
 struct SymmetricEigen {

@@ -3,6 +3,7 @@ pf_add_test_executable(test_cli cli cli_test.cpp cli_import_test.cpp cli_run.cpp
                        tokenize_bounds_test.cpp)
 add_dependencies(test_cli phasefusion)
 target_sources(test_cli PRIVATE cli_tokenize_test.cpp)
+target_sources(test_cli PRIVATE cli_metrics_test.cpp)
 target_compile_definitions(test_cli PRIVATE PF_PHASEFUSION_EXE="$<TARGET_FILE:phasefusion>")
 target_link_libraries(test_cli PRIVATE pf_io)
 if(PF_WITH_TORCH)

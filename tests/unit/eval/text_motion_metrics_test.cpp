@@ -199,6 +199,39 @@ TEST(SymmetricEigen, DenseMatrixWithKnownSpectrumIsReconstructed) {
     for (size_t k = 0; k < n; ++k) EXPECT_NEAR(values_only.values[k], lambda[k], 1e-13) << k;
 }
 
+TEST(SymmetricEigen, RankDeficientCovarianceConvergesWithAZeroBlock) {
+    // The covariance of 12 rows in 90 columns has rank 11: 79 eigenvalues are zero up to rounding.
+    // Their block's couplings stay at the rounding noise eps |a|, which a test relative to the
+    // (near-zero) diagonal alone never accepts; a regression of that stops with "did not converge".
+    const size_t n_rows = 12, dim = 90;
+    std::vector<float> x(n_rows * dim);
+    uint32_t state = 12345;
+    for (float& v : x) {
+        state = state * 1664525u + 1013904223u;  // a fixed LCG: the same matrix on every platform
+        v     = static_cast<float>(state >> 8) / static_cast<float>(1u << 24) - 0.5f;
+    }
+    const ActivationStatistics s = activation_statistics(x, n_rows, dim);
+    const SymmetricEigen e       = symmetric_eigen(s.cov, dim, true);
+    const double top             = e.values.back();
+    size_t n_zero                = 0;
+    for (double lambda : e.values) n_zero += std::abs(lambda) < 1e-13 * top ? 1 : 0;
+    EXPECT_EQ(n_zero, dim - (n_rows - 1));
+    double worst = 0;  // max |a v - lambda v| over all pairs, relative to the largest eigenvalue
+    for (size_t k = 0; k < dim; ++k)
+        for (size_t i = 0; i < dim; ++i) {
+            double av = 0;
+            for (size_t j = 0; j < dim; ++j) av += s.cov[i * dim + j] * e.vectors[k * dim + j];
+            worst = std::max(worst, std::abs(av - e.values[k] * e.vectors[k * dim + i]) / top);
+        }
+    EXPECT_LT(worst, 1e-13);
+    // tr sqrtm(a a) = tr a for PSD a. The 79 zero eigenvalues of r a r come out as rounding noise of
+    // about eps |a|^2, and their square roots, about 1.5e-8 |a| each, add up to a relative 2e-8
+    // here: the floor of any square-root method on a singular product (scipy's sqrtm included).
+    double trace = 0;
+    for (size_t i = 0; i < dim; ++i) trace += s.cov[i * dim + i];
+    EXPECT_LT(rel_error(trace_sqrt_product(s.cov, s.cov, dim), trace), 1e-7);
+}
+
 TEST(SymmetricEigen, TinyAndDegenerateSizes) {
     EXPECT_EQ(symmetric_eigen(std::vector<double>{4.5}, 1, true).values, (std::vector<double>{4.5}));
     const SymmetricEigen two = symmetric_eigen(std::vector<double>{2, 1, 1, 2}, 2, false);  // 1 and 3
