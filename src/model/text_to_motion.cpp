@@ -301,29 +301,44 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
     const int n_read = q.loop ? n_total + 1 : n_total;
     const auto plan  = compose::plan_lattice(n_read, step, 0, q.loop ? kLoopContext : 0);
     const int G = plan.density, Tm = plan.n_m;
+    // Each segment's signal only where its weight is not 0: from half the window before its start
+    // to half the window after its end (a timeline of many long segments stays linear in memory).
     torch::Tensor S;
     for (size_t i = 0; i < n; ++i) {
         const double t0 = out.segments[i].start_frame * step;
-        std::vector<float> k(static_cast<size_t>(G) * Tm), w(k.size());
+        int m_lo = 0, m_hi = Tm;  // [m_lo, m_hi) of every sub-grid
+        if (n > 1) {
+            // In double and clamped before the conversion: the open ends are +-infinity.
+            const double lo = i > 0 ? joins[i - 1] - windows[i - 1] / 2 - plan.m_first - 1 : 0.0;
+            const double hi =
+                i + 1 < n ? joins[i] + windows[i] / 2 - plan.m_first + 1 : static_cast<double>(Tm);
+            m_lo = static_cast<int>(std::clamp(std::floor(lo), 0.0, static_cast<double>(Tm)));
+            m_hi = static_cast<int>(
+                std::clamp(std::ceil(hi), static_cast<double>(m_lo), static_cast<double>(Tm)));
+        }
+        const int len = m_hi - m_lo;
+        if (len == 0) continue;
+        std::vector<float> k(static_cast<size_t>(G) * len), w(k.size());
         std::vector<uint8_t> per(k.size());
         for (int g = 0; g < G; ++g)
-            for (int m = 0; m < Tm; ++m) {
-                const double t   = plan.time_of(g, m);
+            for (int m = 0; m < len; ++m) {
+                const double t   = plan.time_of(g, m_lo + m);
                 const auto p     = compose::time_grid_at(out.segments[i].grid, t - t0);
-                const size_t idx = static_cast<size_t>(g) * Tm + m;
+                const size_t idx = static_cast<size_t>(g) * len + m;
                 k[idx]           = p.k;
                 per[idx]         = p.periodic ? 1 : 0;
-                w[idx]           = static_cast<float>(compose::segment_weights(t, joins, windows)[i]);
+                if (n > 1) w[idx] = static_cast<float>(compose::segment_weights(t, joins, windows)[i]);
             }
         auto Xi = torch::from_blob(X[i].data(), {1, 3, M}, torch::kFloat).expand({G, 3, M});
-        auto kt = torch::from_blob(k.data(), {G, Tm}, torch::kFloat);
-        auto pt = torch::from_blob(per.data(), {G, Tm}, torch::kUInt8).to(torch::kBool);
-        auto Si = codec.signal(Xi, kt, pt);  // [G, C, Tm]
+        auto kt = torch::from_blob(k.data(), {G, len}, torch::kFloat);
+        auto pt = torch::from_blob(per.data(), {G, len}, torch::kUInt8).to(torch::kBool);
+        auto Si = codec.signal(Xi, kt, pt);  // [G, C, len]
         if (n == 1) {
             S = Si;
         } else {
-            auto wt = torch::from_blob(w.data(), {G, 1, Tm}, torch::kFloat);
-            S       = S.defined() ? S + wt * Si : wt * Si;
+            if (!S.defined()) S = torch::zeros({G, Si.size(1), Tm});
+            auto wt = torch::from_blob(w.data(), {G, 1, len}, torch::kFloat);
+            S.narrow(2, m_lo, len).add_(wt * Si);
         }
     }
     auto raw =
