@@ -1,5 +1,5 @@
 if(PF_WITH_TORCH)
-    pf_add_test_executable(test_diffusion unit diffusion_test.cpp text_encoder_test.cpp)
+    pf_add_test_executable(test_diffusion unit diffusion_test.cpp sampler_step_test.cpp text_encoder_test.cpp)
     target_link_libraries(test_diffusion PRIVATE pf_diffusion pf_io)
     pf_use_torch(test_diffusion)
 endif()
