@@ -40,8 +40,11 @@ if(PF_WITH_TORCH)
     target_sources(phasefusion PRIVATE cmd_eval_diffusion.cpp cmd_sample.cpp cmd_train_diffusion.cpp)
     target_link_libraries(phasefusion PRIVATE pf_diffusion)
     # Text to motion with a model file (src/model).
-    target_sources(phasefusion PRIVATE cmd_eval_compose.cpp cmd_eval_generate.cpp cmd_generate.cpp cmd_pack_model.cpp)
+    target_sources(phasefusion PRIVATE cmd_eval_compose.cpp cmd_eval_generate.cpp cmd_evaluate.cpp cmd_generate.cpp cmd_pack_model.cpp)
     target_link_libraries(phasefusion PRIVATE pf_model pf_eval)
+    # Guo et al. 2022's text-motion matching evaluator, trained on a dataset folder.
+    target_sources(phasefusion PRIVATE cmd_train_evaluator.cpp)
+    target_link_libraries(phasefusion PRIVATE pf_eval_guo)
 endif()
 pf_set_warnings(phasefusion)
 # README's commands run build/phasefusion: keep the binary at the top of the build folder.

@@ -24,7 +24,9 @@ RunFn setup_generate(CLI::App& app);
 RunFn setup_pack_model(CLI::App& app);
 RunFn setup_eval_generate(CLI::App& app);
 RunFn setup_eval_compose(CLI::App& app);
+RunFn setup_evaluate(CLI::App& app);
 RunFn setup_eval_diffusion(CLI::App& app);
+RunFn setup_train_evaluator(CLI::App& app);
 #endif
 
 const std::vector<CommandSpec>& all_commands() {
@@ -38,7 +40,8 @@ const std::vector<CommandSpec>& all_commands() {
         {"merge",
          "Several dataset folders -> one (splits kept per source, Mean/Std over the merged train split)",
          setup_merge},
-        {"info", "Describe a dataset folder, a motion npy or a BVH file", setup_info},
+        {"info", "Describe a dataset folder, a motion npy, a BVH or a model file (licence, vocabulary)",
+         setup_info},
         {"export", "Features or joint positions npy -> BVH (for Blender, Unity, Unreal)", setup_export},
 #ifdef PF_HAVE_TORCH
         {"train-pae", "Train the periodic phase autoencoder (paper 3.2) on a dataset folder",
@@ -58,11 +61,18 @@ const std::vector<CommandSpec>& all_commands() {
          setup_eval_generate},
         {"eval-compose", "Joins, start poses, loops, fps and tempo of generated motion against real joins",
          setup_eval_compose},
+        {"evaluate",
+         "The paper's table 1 with a Guo et al. evaluator: R-precision, FID, MM-Dist, Diversity, "
+         "MultiModality at 1x and 3x",
+         setup_evaluate},
         {"sample", "Text (and a start pose) -> motion features with the trained diffusion model (paper 3.4)",
          setup_sample},
         {"eval-diffusion",
          "Text-motion agreement of a diffusion model on a labelled split, per guidance scale",
          setup_eval_diffusion},
+        {"train-evaluator",
+         "Train Guo et al.'s text-motion matching evaluator (R-precision, FID) on a dataset folder",
+         setup_train_evaluator},
 #endif
         {"features", "Joint positions npy [T, J, 3] -> HumanML3D features npy [T-1, 263|251]",
          setup_features},

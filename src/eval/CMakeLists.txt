@@ -1,9 +1,16 @@
 # Evaluation: reports on what a model generates (torch, through src/model).
 if(PF_WITH_TORCH)
-    add_library(pf_eval STATIC composition_report.cpp diffusion_eval.cpp generation_report.cpp)
-    target_link_libraries(pf_eval PUBLIC pf_model pf_data pf_eval_motion)
+    add_library(pf_eval STATIC composition_report.cpp diffusion_eval.cpp evaluation.cpp generation_report.cpp)
+    target_link_libraries(pf_eval PUBLIC pf_model pf_data pf_eval_motion pf_eval_guo)
     pf_use_torch(pf_eval)
     pf_set_warnings(pf_eval)
+
+    # Guo et al. 2022's text-motion matching evaluator (the evaluator file) and its trainer;
+    # below pf_model so its tests and train-evaluator need neither diffusion nor the model file.
+    add_library(pf_eval_guo STATIC guo_evaluator.cpp evaluator_trainer.cpp)
+    target_link_libraries(pf_eval_guo PUBLIC pf_io pf_data pf_text_words pf_phase pf_eval_metrics pf_core)
+    pf_use_torch(pf_eval_guo)
+    pf_set_warnings(pf_eval_guo)
 endif()
 
 # Smoothness and transition metrics on joint positions (jerk, seams, skating): torch-free, so the

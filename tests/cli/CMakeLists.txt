@@ -19,3 +19,11 @@ endif()
 if(PF_WITH_TORCH)
     target_sources(test_cli PRIVATE train_diffusion_test.cpp generate_test.cpp)
 endif()
+# scripts/convert_guo_evaluator.py against GuoEvaluator::load, on tests/fixtures/guo_evaluator_reference.py.
+# Its own executable: the only torch TU here, so test_cli stays free of libtorch and its PCH.
+if(PF_WITH_TORCH)
+    pf_add_test_executable(test_guo_converter cli guo_converter_test.cpp)
+    target_link_libraries(test_guo_converter PRIVATE pf_eval_guo pf_io)
+    target_compile_definitions(test_guo_converter PRIVATE PF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    pf_use_torch(test_guo_converter)
+endif()

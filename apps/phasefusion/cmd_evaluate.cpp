@@ -1,0 +1,122 @@
+// `phasefusion evaluate`: the paper's table 1 on our data with a Guo et al. evaluator.
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "command.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "eval/evaluation.h"
+#include "io/line_plot.h"
+#include "model/model_file.h"
+
+namespace phasefusion::cli {
+namespace {
+
+template <class T>
+std::vector<T> parse_list(const std::string& text, const char* flag) {
+    std::vector<T> out;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        std::stringstream one(item);
+        T v{};
+        one >> v;
+        PF_EXPECT_INPUT(!one.fail() && one.eof(), (Where{"", 0, flag}), "'{}' in '{}' is not a value", item,
+                        text);
+        out.push_back(v);
+    }
+    PF_EXPECT_INPUT(!out.empty(), (Where{"", 0, flag}), "empty list");
+    return out;
+}
+
+// R-precision top 3 and FID of the "ours" row against a swept setting.
+void plot_sweep(const std::string& dir, const nlohmann::json& report, const char* key,
+                const std::string& name) {
+    std::vector<double> x, r3, fid;
+    for (const auto& s : report["settings"])
+        for (const auto& row : s["rows"])
+            if (row["row"] == "ours") {
+                x.push_back(s[key].get<double>());
+                r3.push_back(row["R_precision_top3"]["mean"].get<double>());
+                fid.push_back(row["FID"]["mean"].get<double>());
+            }
+    if (x.size() < 2) return;
+    io::write_line_plot(dir + "/r_precision_vs_" + name + ".png",
+                        {{"R-precision top 3", x, r3, {40, 90, 220}}}, "R-precision (top 3) against " + name,
+                        name, "R-precision");
+    io::write_line_plot(dir + "/fid_vs_" + name + ".png", {{"FID", x, fid, {200, 50, 50}}},
+                        "FID against " + name, name, "FID");
+}
+
+}  // namespace
+
+RunFn setup_evaluate(CLI::App& app) {
+    struct Flags {
+        std::string model, evaluator, data, split = "test", lengths = "1,3", modes = "repetition,generative",
+                                            guidance = "2.5", steps = "50", json, markdown, plot_dir;
+        eval::EvaluationOptions o;
+    };
+    auto f = std::make_shared<Flags>();
+    app.add_option("--model", f->model, "Model file (default: the bundled model)");
+    app.add_option("--evaluator", f->evaluator,
+                   "Evaluator file (train-evaluator, or a converted official one)")
+        ->required();
+    app.add_option("--data", f->data, "Dataset with texts (POS-tagged) and features")->required();
+    app.add_option("--split", f->split, "Split to evaluate on")->capture_default_str();
+    app.add_option("--lengths", f->lengths,
+                   "Length multiples, comma-separated (3: 3x, last window evaluated)")
+        ->capture_default_str();
+    app.add_option("--modes", f->modes, "repetition (phase repetition) and/or generative (chained samplings)")
+        ->capture_default_str();
+    app.add_option("--guidance", f->guidance, "Guidance scales, comma-separated (a sweep)")
+        ->capture_default_str();
+    app.add_option("--steps", f->steps, "DDIM steps, comma-separated (a sweep)")->capture_default_str();
+    app.add_option("--replications", f->o.replications, "Replications (mean and 95 % interval)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100));
+    app.add_option("--max-clips", f->o.max_clips, "At most this many clips, spread over the split (0: all)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 1000000));
+    app.add_option("--mm-captions", f->o.mm_captions, "Captions for MultiModality")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 10000));
+    app.add_option("--mm-repeats", f->o.mm_repeats, "Samples per MultiModality caption")
+        ->capture_default_str()
+        ->check(CLI::Range(2, 1000));
+    app.add_option("--seed", f->o.seed, "Seed of the caption draws, orders and samples")
+        ->capture_default_str();
+    app.add_option("--threads", f->o.threads, "Threads (default: all cores)")->check(CLI::Range(1, 256));
+    app.add_option("--json", f->json, "Write the report here (default: stdout)");
+    app.add_option("--markdown", f->markdown, "Also write the table in the paper's layout");
+    app.add_option("--plot-dir", f->plot_dir,
+                   "Also draw R-precision and FID against a swept guidance or steps");
+    app.add_flag("--no-progress", f->o.quiet, "No progress bar");
+    return [f]() {
+        auto& o      = f->o;
+        o.model      = f->model.empty() ? model::default_model_path() : std::filesystem::path(f->model);
+        o.evaluator  = f->evaluator;
+        o.data_dir   = f->data;
+        o.split      = f->split;
+        o.lengths    = parse_list<int>(f->lengths, "--lengths");
+        o.modes      = parse_list<std::string>(f->modes, "--modes");
+        o.guidance   = parse_list<double>(f->guidance, "--guidance");
+        o.steps      = parse_list<int>(f->steps, "--steps");
+        const auto r = eval::evaluate(o);
+        if (f->json.empty())
+            std::fputs((r.json + "\n").c_str(), stdout);
+        else
+            write_file_atomic(f->json, r.json + "\n");
+        if (!f->markdown.empty()) write_file_atomic(f->markdown, r.markdown);
+        std::fputs(r.markdown.c_str(), stderr);
+        if (!f->plot_dir.empty()) {
+            std::filesystem::create_directories(f->plot_dir);
+            const auto j = nlohmann::json::parse(r.json);
+            plot_sweep(f->plot_dir, j, "guidance", "guidance");
+            plot_sweep(f->plot_dir, j, "steps", "steps");
+        }
+        return 0;
+    };
+}
+
+}  // namespace phasefusion::cli
