@@ -1,8 +1,8 @@
-#include <cstdio>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "command.h"
 #include "core/error.h"
@@ -131,7 +131,8 @@ RunFn setup_info(CLI::App& app) {
         bool json = false;
     };
     auto o = std::make_shared<Options>();
-    app.add_option("path", o->path, "A dataset folder, an .npy or .bvh file, or a model file (.pfb)")->required();
+    app.add_option("path", o->path, "A dataset folder, an .npy or .bvh file, or a model file (.pfb)")
+        ->required();
     app.add_flag("--json", o->json, "Print one JSON object instead of text");
     return [o]() {
         std::filesystem::path p(o->path);
@@ -148,8 +149,9 @@ RunFn setup_info(CLI::App& app) {
         else if (ext == ".pfb" && model::is_model_file(p))
             j = describe_model(p, o->json);
         else
-            PF_FAIL_INPUT((Where{o->path, 0, ""}),
-                          "unknown kind of file: expected a dataset folder, .npy, .bvh or a model file (.pfb)");
+            PF_FAIL_INPUT(
+                (Where{o->path, 0, ""}),
+                "unknown kind of file: expected a dataset folder, .npy, .bvh or a model file (.pfb)");
         if (o->json)
             std::printf("%s\n", j.dump().c_str());
         else

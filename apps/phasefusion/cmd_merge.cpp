@@ -16,9 +16,11 @@ RunFn setup_merge(CLI::App& app) {
         for (const auto& i : *inputs) c->inputs.emplace_back(i);
         c->out = *out;
         auto s = data::merge_datasets(*c);
-        for (const auto& [src, n] : s.source_clips) std::fprintf(stderr, "merge: %zu clips from %s\n", n, src.c_str());
-        std::fprintf(stderr, "merge: %zu clips, %lld feature frames; train %zu, val %zu, test %zu\n", s.n_clips,
-                     s.n_feature_frames, s.split_clips["train"], s.split_clips["val"], s.split_clips["test"]);
+        for (const auto& [src, n] : s.source_clips)
+            std::fprintf(stderr, "merge: %zu clips from %s\n", n, src.c_str());
+        std::fprintf(stderr, "merge: %zu clips, %lld feature frames; train %zu, val %zu, test %zu\n",
+                     s.n_clips, s.n_feature_frames, s.split_clips["train"], s.split_clips["val"],
+                     s.split_clips["test"]);
         std::fprintf(stdout, "%s\n", c->out.string().c_str());
         return 0;
     };

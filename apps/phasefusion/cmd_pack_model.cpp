@@ -32,17 +32,18 @@ RunFn setup_pack_model(CLI::App& app) {
         ->check(CLI::Range(-1.0, 1.0));
     return [o, dir, data, out, provenance, fp32, wv]() {
         o->word_vectors = *wv;
-        o->model_dir = *dir;
-        o->data_dir  = *data;
-        o->out       = *out;
-        o->fp16      = !*fp32;
+        o->model_dir    = *dir;
+        o->data_dir     = *data;
+        o->out          = *out;
+        o->fp16         = !*fp32;
         if (!provenance->empty()) o->provenance_json = read_file(*provenance);
         auto s = model::pack_model(*o);
-        std::fprintf(stderr,
-                     "pack-model: %s: %zu bytes; parameters: decoder %lld, denoiser %lld, text %lld, timing %lld; "
-                     "word vectors %lld values (%zu words added)\n",
-                     out->c_str(), s.file_bytes, s.decoder_parameters, s.denoiser_parameters, s.text_parameters,
-                     s.timing_parameters, s.word_vector_values, s.words_added);
+        std::fprintf(
+            stderr,
+            "pack-model: %s: %zu bytes; parameters: decoder %lld, denoiser %lld, text %lld, timing %lld; "
+            "word vectors %lld values (%zu words added)\n",
+            out->c_str(), s.file_bytes, s.decoder_parameters, s.denoiser_parameters, s.text_parameters,
+            s.timing_parameters, s.word_vector_values, s.words_added);
         std::fprintf(stdout, "%s\n", out->c_str());
         return 0;
     };

@@ -24,8 +24,8 @@ motion::JointPositions read_motion_json(const fs::path& path) {
     } catch (const nlohmann::json::exception& e) {
         PF_FAIL_INPUT((Where{path.string(), 0, ""}), "not JSON: {}", e.what());
     }
-    PF_EXPECT_INPUT(j.value("format", "") == "phasefusion-motion" && j.contains("joints") && j["joints"].is_array() &&
-                        !j["joints"].empty(),
+    PF_EXPECT_INPUT(j.value("format", "") == "phasefusion-motion" && j.contains("joints") &&
+                        j["joints"].is_array() && !j["joints"].empty(),
                     (Where{path.string(), 0, "joints"}), "not a phasefusion-motion file with joints");
     const int T = static_cast<int>(j["joints"].size()), J = static_cast<int>(j["joints"][0].size());
     motion::JointPositions out(T, J);
@@ -35,7 +35,8 @@ motion::JointPositions read_motion_json(const fs::path& path) {
                         "frame {} has {} joints, frame 0 has {}", t, f.size(), J);
         for (int k = 0; k < J; ++k)
             for (int c = 0; c < 3; ++c)
-                out.xyz[(static_cast<size_t>(t) * J + k) * 3 + c] = f[static_cast<size_t>(k)][static_cast<size_t>(c)].get<double>();
+                out.xyz[(static_cast<size_t>(t) * J + k) * 3 + c] =
+                    f[static_cast<size_t>(k)][static_cast<size_t>(c)].get<double>();
     }
     return out;
 }
@@ -52,7 +53,9 @@ RunFn setup_render(CLI::App& app) {
         ->required();
     app.add_option("--out", o->out, "PNG to write: stick figures of frames spread over the clip")->required();
     app.add_option("--poses", o->poses, "How many poses")->capture_default_str()->check(CLI::Range(1, 64));
-    app.add_option("--height", o->height, "Image height in pixels")->capture_default_str()->check(CLI::Range(100, 4000));
+    app.add_option("--height", o->height, "Image height in pixels")
+        ->capture_default_str()
+        ->check(CLI::Range(100, 4000));
     app.add_option("--caption", o->caption, "Text above the poses (default: the prompt of a .json)");
     return [o]() {
         const auto& sk = motion::t2m_skeleton();
@@ -68,13 +71,14 @@ RunFn setup_render(CLI::App& app) {
             }
         } else if (in.extension() == ".npy") {
             io::NpyHeader h = io::read_npy_header(in);
-            joints          = h.shape.size() == 2
-                                  ? motion::recover_from_ric(io::read_features_npy(in, sk.feature_dim()), sk.n_joints())
-                                  : io::read_joints_npy(in, sk.n_joints());
+            joints          = h.shape.size() == 2 ? motion::recover_from_ric(
+                                                        io::read_features_npy(in, sk.feature_dim()), sk.n_joints())
+                                                  : io::read_joints_npy(in, sk.n_joints());
         } else {
             PF_FAIL_INPUT((Where{o->in, 0, "--in"}), "expected a .json or .npy file");
         }
-        PF_EXPECT_INPUT(fs::path(o->out).extension() == ".png", (Where{o->out, 0, "--out"}), "must end in .png");
+        PF_EXPECT_INPUT(fs::path(o->out).extension() == ".png", (Where{o->out, 0, "--out"}),
+                        "must end in .png");
         io::PoseStripOptions po;
         po.n_poses   = o->poses;
         po.height_px = o->height;

@@ -7,9 +7,9 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/progress.h"
-#include "model/sample_motion.h"
 #include "io/motion_npy.h"
 #include "io/npy.h"
+#include "model/sample_motion.h"
 #include "motion/hml_layout.h"
 #include "motion/hml_recover.h"
 

@@ -50,7 +50,7 @@ void read_config_fields(const nlohmann::json& j, Config& config, Visit&& visit,
     visit(config, [&](const char* key, auto& value) {
         known.emplace_back(key);
         if (!j.contains(key)) return;
-        using T                = std::decay_t<decltype(value)>;
+        using T                 = std::decay_t<decltype(value)>;
         const nlohmann::json& v = j.at(key);
         PF_EXPECT_INPUT(json_fits<T>(v), (Where{source, 0, key}), "wrong type or out of range: {}", v.dump());
         value = v.get<T>();

@@ -19,9 +19,9 @@ struct MergeConfig {
 };
 
 struct MergeSummary {
-    size_t n_clips = 0;
+    size_t n_clips             = 0;
     long long n_feature_frames = 0;
-    std::map<std::string, size_t> split_clips;  // clips per split over all sources
+    std::map<std::string, size_t> split_clips;                 // clips per split over all sources
     std::vector<std::pair<std::string, size_t>> source_clips;  // (source folder, clips), input order
     int n_zero_std_groups = 0;
 };

@@ -10,7 +10,7 @@ namespace phasefusion::diffusion {
 
 std::string mirror_caption(const std::string& caption) {
     std::string out;
-    size_t i = 0;
+    size_t i       = 0;
     auto is_letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };
     while (i < caption.size()) {
         if (!is_letter(caption[i])) {
@@ -38,7 +38,7 @@ DiffusionData::DiffusionData(const data::DatasetDir& dir, const std::string& spl
                              const phase::PhaseCodec& codec, bool all_pool_entries, bool mirror)
     : windows_(dir, split, codec.config(), codec.mean(), codec.std(), mirror) {
     for (const auto& id : windows_.ids()) {
-        const bool mirrored = mirror && id.size() > 2 && id.compare(id.size() - 2, 2, "_M") == 0;
+        const bool mirrored         = mirror && id.size() > 2 && id.compare(id.size() - 2, 2, "_M") == 0;
         const std::string source_id = mirrored ? id.substr(0, id.size() - 2) : id;
         std::vector<std::string> texts;
         if (std::filesystem::exists(dir.texts_path(source_id)))
@@ -74,7 +74,8 @@ DiffusionData::DiffusionData(const data::DatasetDir& dir, const std::string& spl
     x0_          = torch::cat(xs).contiguous();
     poses_       = torch::cat(ps).contiguous();
     mean_period_ = period_sum / static_cast<double>(items_.size());
-    timing_      = torch::from_blob(timing.data(), {static_cast<int64_t>(items_.size()), 3}, torch::kFloat).clone();
+    timing_ =
+        torch::from_blob(timing.data(), {static_cast<int64_t>(items_.size()), 3}, torch::kFloat).clone();
 }
 
 const std::string& DiffusionData::clip_id(int sample) const {

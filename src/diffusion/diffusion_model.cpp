@@ -125,7 +125,8 @@ torch::Tensor DiffusionModel::sample_phase_params(const std::vector<std::string>
     return from_cartesian(stats.denormalize(zn));
 }
 
-std::vector<DiffusionModel::Timing> DiffusionModel::predict_timing(const std::vector<std::string>& captions) const {
+std::vector<DiffusionModel::Timing> DiffusionModel::predict_timing(
+    const std::vector<std::string>& captions) const {
     std::vector<Timing> out(captions.size(), Timing{period_frames, 0, 0});
     auto& n = *net.ptr();
     if (n.timing.is_empty() || captions.empty()) return out;

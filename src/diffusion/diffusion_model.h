@@ -8,13 +8,13 @@
 #include <utility>
 #include <vector>
 
-#include "io/bundle_file.h"
 #include "diffusion/clip_source.h"
 #include "diffusion/denoiser.h"
 #include "diffusion/diffusion_config.h"
 #include "diffusion/noise_schedule.h"
 #include "diffusion/phase_latent.h"
 #include "diffusion/samplers.h"
+#include "io/bundle_file.h"
 #include "text/text_encoder.h"
 
 namespace phasefusion::diffusion {

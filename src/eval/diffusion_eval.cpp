@@ -12,8 +12,8 @@
 #include "core/log.h"
 #include "core/runtime.h"
 #include "data/dataset_dir.h"
-#include "model/motion_generator.h"
 #include "io/motion_npy.h"
+#include "model/motion_generator.h"
 #include "motion/hml_layout.h"
 #include "motion/hml_recover.h"
 

@@ -1,7 +1,5 @@
 #include "io/bundle_file.h"
 
-#include "io/float16.h"
-
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -12,6 +10,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "io/float16.h"
 
 namespace phasefusion::io {
 namespace {

@@ -14,8 +14,8 @@ uint16_t float_to_half(float value) {
     if (abs < 0x38800000u) {
         // Subnormal half (or zero): shift the full mantissa into place, rounding to nearest even.
         if (abs < 0x33000000u) return static_cast<uint16_t>(sign);  // below half the smallest subnormal
-        const uint32_t exp  = abs >> 23;
-        const uint32_t mant = (abs & 0x7fffffu) | 0x800000u;
+        const uint32_t exp   = abs >> 23;
+        const uint32_t mant  = (abs & 0x7fffffu) | 0x800000u;
         const uint32_t shift = 126 - exp;  // 14 + (113 - exp)
         uint32_t h           = mant >> shift;
         const uint32_t rest  = mant & ((1u << shift) - 1);

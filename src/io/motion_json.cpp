@@ -9,8 +9,9 @@
 
 namespace phasefusion::io {
 
-std::string format_motion_json(const motion::JointPositions& joints, const motion::HmlSkeleton& sk, double fps,
-                               const std::string& segments_json, const std::string& provenance_json) {
+std::string format_motion_json(const motion::JointPositions& joints, const motion::HmlSkeleton& sk,
+                               double fps, const std::string& segments_json,
+                               const std::string& provenance_json) {
     PF_CHECK(joints.n_joints == sk.n_joints(), "joints do not match the skeleton");
     const nlohmann::json segments = nlohmann::json::parse(segments_json);
     const nlohmann::json prov     = nlohmann::json::parse(provenance_json);
@@ -18,7 +19,8 @@ std::string format_motion_json(const motion::JointPositions& joints, const motio
     nlohmann::json skeleton = {{"name", sk.name}, {"joints", sk.joint_names}, {"parents", sk.parents}};
     // The joints array is written by hand: nlohmann would print doubles with 17 digits.
     std::string out = "{\"format\": \"phasefusion-motion\", \"format_version\": 1";
-    out += fmt::format(", \"fps\": {}, \"n_frames\": {}, \"units\": \"m\", \"up\": \"y\"", fps, joints.n_frames);
+    out +=
+        fmt::format(", \"fps\": {}, \"n_frames\": {}, \"units\": \"m\", \"up\": \"y\"", fps, joints.n_frames);
     out += ",\n \"skeleton\": " + skeleton.dump();
     out += ",\n \"segments\": " + segments.dump();
     out += ",\n \"provenance\": " + prov.dump();

@@ -14,8 +14,9 @@ namespace phasefusion::io {
 //    "joints": [[[x, y, z] x J] x T], "segments": [...], "provenance": {...}}
 // `segments_json` and `provenance_json` are JSON documents (an array and an object) the caller built.
 // Positions are written with 6 decimals (micrometres).
-std::string format_motion_json(const motion::JointPositions& joints, const motion::HmlSkeleton& skeleton, double fps,
-                               const std::string& segments_json, const std::string& provenance_json);
+std::string format_motion_json(const motion::JointPositions& joints, const motion::HmlSkeleton& skeleton,
+                               double fps, const std::string& segments_json,
+                               const std::string& provenance_json);
 
 // Atomic.
 void write_motion_json(const std::filesystem::path& path, const motion::JointPositions& joints,

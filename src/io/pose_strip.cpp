@@ -12,17 +12,21 @@ namespace phasefusion::io {
 
 void write_pose_strip(const std::filesystem::path& png, const motion::JointPositions& joints,
                       const motion::HmlSkeleton& sk, const PoseStripOptions& o) {
-    PF_EXPECT_INPUT(joints.n_frames >= 1 && joints.n_joints == sk.n_joints(), (Where{png.string(), 0, "joints"}),
-                    "need at least one frame of {} joints", sk.n_joints());
-    const int n   = std::clamp(o.n_poses, 1, 64);
-    const int J   = joints.n_joints;
-    auto raw      = [&](int t, int j, int c) { return joints.xyz[(static_cast<size_t>(t) * J + j) * 3 + c]; };
+    PF_EXPECT_INPUT(joints.n_frames >= 1 && joints.n_joints == sk.n_joints(),
+                    (Where{png.string(), 0, "joints"}), "need at least one frame of {} joints",
+                    sk.n_joints());
+    const int n = std::clamp(o.n_poses, 1, 64);
+    const int J = joints.n_joints;
+    auto raw    = [&](int t, int j, int c) { return joints.xyz[(static_cast<size_t>(t) * J + j) * 3 + c]; };
     // The view looks across the clip's overall travel (its initial facing, +z, when it stays put),
     // so walking reads left to right.
-    double ux = raw(joints.n_frames - 1, 0, 0) - raw(0, 0, 0), uz = raw(joints.n_frames - 1, 0, 2) - raw(0, 0, 2);
+    double ux        = raw(joints.n_frames - 1, 0, 0) - raw(0, 0, 0),
+           uz        = raw(joints.n_frames - 1, 0, 2) - raw(0, 0, 2);
     const double len = std::hypot(ux, uz);
-    if (len < 0.2) ux = 0, uz = 1;
-    else ux /= len, uz /= len;
+    if (len < 0.2)
+        ux = 0, uz = 1;
+    else
+        ux /= len, uz /= len;
     auto p = [&](int t, int j, int c) {
         return c == 0 ? raw(t, j, 0) * ux + raw(t, j, 2) * uz : raw(t, j, c);
     };
@@ -62,8 +66,8 @@ void write_pose_strip(const std::filesystem::path& png, const motion::JointPosit
     for (int i = 0; i < n; ++i) {
         const int t = frames[static_cast<size_t>(i)];
         for (int j = 1; j < J; ++j) {
-            const int par          = sk.parents[static_cast<size_t>(j)];
-            const std::string& nm  = sk.joint_names[static_cast<size_t>(j)];
+            const int par         = sk.parents[static_cast<size_t>(j)];
+            const std::string& nm = sk.joint_names[static_cast<size_t>(j)];
             // t2m names its sides L_ / R_, KIT with a leading L or R before an upper-case letter.
             auto side = [&](char c) {
                 return nm.size() > 1 && nm[0] == c && (nm[1] == '_' || (nm[1] >= 'A' && nm[1] <= 'Z'));

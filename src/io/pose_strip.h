@@ -13,8 +13,8 @@ namespace phasefusion::io {
 // changes read left to right; left limbs blue, right limbs red, the spine black. The caption is
 // written above.
 struct PoseStripOptions {
-    int n_poses           = 8;
-    int height_px         = 320;
+    int n_poses   = 8;
+    int height_px = 320;
     std::string caption;
 };
 

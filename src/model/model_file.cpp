@@ -1,11 +1,10 @@
 #include "model/model_file.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <cstdlib>
-#include <unordered_set>
+#include <nlohmann/json.hpp>
 #include <set>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "core/sha256.h"
@@ -35,8 +34,8 @@ long long n_values(const io::BundleReader::TensorView& t) {
 }
 
 // Copies one F32 entry, in half precision when asked.
-void copy_entry(const io::BundleReader& r, const std::string& from, io::BundleWriter& w, const std::string& to,
-                bool fp16) {
+void copy_entry(const io::BundleReader& r, const std::string& from, io::BundleWriter& w,
+                const std::string& to, bool fp16) {
     auto t = r.tensor(from);
     if (t.dtype == io::BundleDType::U8) {
         w.add_bytes(to, r.bytes(from));
@@ -50,8 +49,8 @@ void copy_entry(const io::BundleReader& r, const std::string& from, io::BundleWr
 }
 
 struct Extension {
-    std::string vocabulary;     // the serialized, extended vocabulary
-    std::vector<float> table;   // [V', dim]
+    std::string vocabulary;    // the serialized, extended vocabulary
+    std::vector<float> table;  // [V', dim]
     std::vector<int64_t> shape;
     size_t added = 0;
 };
@@ -61,9 +60,10 @@ Extension extend_vocabulary(const io::BundleReader& diff, const std::vector<std:
     Extension e;
     e.vocabulary = diff.bytes("text.vocabulary");
     auto t       = diff.tensor("text.word_vectors");
-    PF_EXPECT_INPUT(t.shape.size() == 2, (Where{diff.source(), 0, "entry text.word_vectors"}), "expected [V, dim]");
-    e.shape = t.shape;
-    e.table = diff.f32("text.word_vectors", {-1, -1});
+    PF_EXPECT_INPUT(t.shape.size() == 2, (Where{diff.source(), 0, "entry text.word_vectors"}),
+                    "expected [V, dim]");
+    e.shape        = t.shape;
+    e.table        = diff.f32("text.word_vectors", {-1, -1});
     const auto dim = static_cast<size_t>(t.shape[1]);
     auto vocab     = text::WordVocabulary::parse(e.vocabulary, diff.source());
     std::unordered_set<std::string> have;
@@ -76,7 +76,8 @@ Extension extend_vocabulary(const io::BundleReader& diff, const std::vector<std:
             const int id = vocab.encode(w, 1).front();
             if (id >= 2 && seen.insert(w).second) anchors.push_back(&e.table[static_cast<size_t>(id) * dim]);
         }
-    PF_EXPECT_INPUT(!anchors.empty(), (Where{"", 0, "--data"}), "no caption word has a vector; pass the training data");
+    PF_EXPECT_INPUT(!anchors.empty(), (Where{"", 0, "--data"}),
+                    "no caption word has a vector; pass the training data");
     auto norm = [&](const float* v) {
         double s = 0;
         for (size_t k = 0; k < dim; ++k) s += static_cast<double>(v[k]) * v[k];
@@ -115,12 +116,14 @@ bool is_decoder_entry(const std::string& name) {  // as phase::is_pae_decoder_en
 PackSummary pack_model(const PackOptions& o) {
     const fs::path pae_path = o.model_dir / "pae.pfb", diff_path = o.model_dir / "diffusion.pfb";
     for (const auto& p : {pae_path, diff_path})
-        PF_EXPECT_INPUT(fs::exists(p), (Where{p.string(), 0, ""}), "missing; train the PAE and the diffusion model first");
+        PF_EXPECT_INPUT(fs::exists(p), (Where{p.string(), 0, ""}),
+                        "missing; train the PAE and the diffusion model first");
     PF_EXPECT_INPUT(!o.name.empty(), (Where{"", 0, "--name"}), "the model needs a name");
     PF_EXPECT_INPUT(!o.licence.empty(), (Where{"", 0, "--licence"}), "the model needs a licence");
     io::BundleReader pae = io::BundleReader::open(pae_path), diff = io::BundleReader::open(diff_path);
     const json pae_doc = parse_doc(pae), diff_doc = parse_doc(diff);
-    PF_EXPECT_INPUT(pae_doc.value("kind", "") == "pae", (Where{pae_path.string(), 0, "kind"}), "not a PAE model file");
+    PF_EXPECT_INPUT(pae_doc.value("kind", "") == "pae", (Where{pae_path.string(), 0, "kind"}),
+                    "not a PAE model file");
     PF_EXPECT_INPUT(diff_doc.value("kind", "") == "diffusion", (Where{diff_path.string(), 0, "kind"}),
                     "not a diffusion model file");
 
@@ -136,7 +139,7 @@ PackSummary pack_model(const PackOptions& o) {
 
     PackSummary s;
     io::BundleWriter w;
-    json provenance = json::parse(o.provenance_json);
+    json provenance                  = json::parse(o.provenance_json);
     provenance["pae_training"]       = pae_doc.value("training", json::object());
     json diffusion                   = diff_doc;
     provenance["diffusion_training"] = diffusion.value("training", json::object());
@@ -164,12 +167,13 @@ PackSummary pack_model(const PackOptions& o) {
         }
     }
     const bool extend = !o.word_vectors.empty() && o.extra_words > 0;
-    PF_EXPECT_INPUT(!extend || diff.has("text.word_vectors"), (Where{diff_path.string(), 0, "text.word_vectors"}),
-                    "this model learned its word embeddings; only a model with frozen word vectors can be extended");
+    PF_EXPECT_INPUT(
+        !extend || diff.has("text.word_vectors"), (Where{diff_path.string(), 0, "text.word_vectors"}),
+        "this model learned its word embeddings; only a model with frozen word vectors can be extended");
     Extension ext;
     if (extend) {
-        ext           = extend_vocabulary(diff, captions, o);
-        s.words_added = ext.added;
+        ext                         = extend_vocabulary(diff, captions, o);
+        s.words_added               = ext.added;
         doc["vocabulary_extension"] = {{"words_added", ext.added},
                                        {"source", o.word_vectors.filename().string()},
                                        {"search_top", o.search_top},
@@ -194,10 +198,14 @@ PackSummary pack_model(const PackOptions& o) {
         copy_entry(diff, name, w, "diffusion." + name, o.fp16 && !stats);
         if (diff.tensor(name).dtype == io::BundleDType::U8 || stats) continue;
         const long long n = n_values(diff.tensor(name));
-        if (name.rfind("denoiser.", 0) == 0) s.denoiser_parameters += n;
-        else if (name == "text.word_vectors") s.word_vector_values += n;
-        else if (name.rfind("text.", 0) == 0) s.text_parameters += n;
-        else if (name.rfind("timing.", 0) == 0) s.timing_parameters += n;
+        if (name.rfind("denoiser.", 0) == 0)
+            s.denoiser_parameters += n;
+        else if (name == "text.word_vectors")
+            s.word_vector_values += n;
+        else if (name.rfind("text.", 0) == 0)
+            s.text_parameters += n;
+        else if (name.rfind("timing.", 0) == 0)
+            s.timing_parameters += n;
     }
     w.write(o.out);
     s.file_bytes = static_cast<size_t>(fs::file_size(o.out));

@@ -24,7 +24,7 @@ struct PackOptions {
     std::filesystem::path out;
     std::string name, licence;
     std::string provenance_json = "{}";  // merged into "provenance" beside the trainers' records
-    bool fp16 = true;                    // weights in half precision (statistics stay F32)
+    bool fp16                   = true;  // weights in half precision (statistics stay F32)
     // Vocabulary extension: the word vectors are frozen, so a word added to the table after
     // training reads exactly as it would have if it had been there all along. Up to extra_words
     // words of the search_top most frequent ones in word_vectors whose vector lies within
@@ -37,8 +37,8 @@ struct PackOptions {
 };
 
 struct PackSummary {
-    size_t file_bytes = 0;
-    size_t words_added = 0;
+    size_t file_bytes            = 0;
+    size_t words_added           = 0;
     long long decoder_parameters = 0, denoiser_parameters = 0, text_parameters = 0, timing_parameters = 0,
               word_vector_values = 0;
 };

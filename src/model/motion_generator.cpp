@@ -61,15 +61,17 @@ std::vector<motion::FeatureFrames> MotionGenerator::decode(const torch::Tensor& 
     return decode_grid(X, k, periodic);
 }
 
-std::vector<motion::FeatureFrames> MotionGenerator::decode_grid(const torch::Tensor& X, const torch::Tensor& k,
+std::vector<motion::FeatureFrames> MotionGenerator::decode_grid(const torch::Tensor& X,
+                                                                const torch::Tensor& k,
                                                                 const torch::Tensor& periodic) const {
-    PF_CHECK(k.dim() == 2 && k.size(0) == 1 && periodic.sizes() == k.sizes(), "k and periodic must be [1, T]");
+    PF_CHECK(k.dim() == 2 && k.size(0) == 1 && periodic.sizes() == k.sizes(),
+             "k and periodic must be [1, T]");
     torch::NoGradGuard no_grad;
-    const int64_t B  = X.size(0);
+    const int64_t B    = X.size(0);
     const int n_frames = static_cast<int>(k.size(1));
     auto norm = codec_.decode(X, k.expand({B, n_frames}), periodic.expand({B, n_frames}));  // [B, T, D]
     auto mean = torch::tensor(codec_.mean()), std = torch::tensor(codec_.std());
-    auto raw  = (norm * std + mean).contiguous();
+    auto raw = (norm * std + mean).contiguous();
     std::vector<motion::FeatureFrames> out;
     const int D = codec_.feature_dim();
     for (int64_t b = 0; b < B; ++b) {
@@ -91,8 +93,8 @@ std::vector<motion::FeatureFrames> MotionGenerator::generate(const MotionRequest
 #include <nlohmann/json.hpp>
 
 #include "core/runtime.h"
-#include "model/sample_motion.h"
 #include "io/bundle_file.h"
+#include "model/sample_motion.h"
 
 namespace phasefusion::model {
 
@@ -116,7 +118,7 @@ SampleMotionResult sample_motion(const std::filesystem::path& model_dir, const S
     out.n_calls = q.ddpm ? N : q.steps;
     int done    = 0;
     if (q.on_step) r.sampler.on_step = [&] { q.on_step(++done, out.n_calls); };
-    out.features      = gen.generate(r).front();
+    out.features = gen.generate(r).front();
     // The period decode() used, not the model's field (0 on models that predate it).
     out.period_frames = q.period_frames > 0 ? q.period_frames : default_period_frames(gen.model());
     return out;

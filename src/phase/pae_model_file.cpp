@@ -53,8 +53,9 @@ bool is_pae_decoder_entry(const std::string& name) {
     return name.rfind("decoder", 0) == 0 || name == "frequencies";
 }
 
-PAEModelFile load_pae_model_from(const io::BundleReader& r, const std::string& config_json, const std::string& prefix,
-                                 const std::string& stats_prefix, bool decoder_only) {
+PAEModelFile load_pae_model_from(const io::BundleReader& r, const std::string& config_json,
+                                 const std::string& prefix, const std::string& stats_prefix,
+                                 bool decoder_only) {
     PAEModelFile m;
     m.config        = PAEConfig::from_json(config_json, r.source());
     m.training_json = "{}";

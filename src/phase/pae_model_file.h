@@ -29,8 +29,9 @@ PAEModelFile load_pae_model(const std::filesystem::path& model);
 // model/ too) with `config_json` its config and stats under prefix + "stats.motion_*" (pae.pfb:
 // "stats.motion_*", stats_prefix ""). decoder_only: the encoder's entries may be absent (generation
 // never reads them; they keep their initial values).
-PAEModelFile load_pae_model_from(const io::BundleReader& r, const std::string& config_json, const std::string& prefix,
-                                 const std::string& stats_prefix, bool decoder_only);
+PAEModelFile load_pae_model_from(const io::BundleReader& r, const std::string& config_json,
+                                 const std::string& prefix, const std::string& stats_prefix,
+                                 bool decoder_only);
 // Whether a parameter or buffer name (without prefix) is read by decode(): the decoder and the
 // frequency table.
 bool is_pae_decoder_entry(const std::string& name);

@@ -33,14 +33,16 @@ BuiltinTextEncoderImpl::BuiltinTextEncoderImpl(WordVocabulary vocabulary, const 
 torch::Tensor BuiltinTextEncoderImpl::forward(const torch::Tensor& ids) {
     PF_CHECK(ids.dim() == 2 && ids.size(1) <= config_.max_tokens, "ids must be [B, <= max_tokens]");
     const int64_t L = ids.size(1);
-    auto pad        = ids.eq(WordVocabulary::kPad);                                   // [B, L] true = ignore
-    auto embedded   = config_.word_dim > 0 ? word_proj_->forward(word_vectors_.index_select(0, ids.flatten())
-                                                                        .view({ids.size(0), L, config_.word_dim}))
-                                               : words_->forward(ids);              // [B, L, d]
-    auto x          = embedded + positions_.slice(0, 0, L).unsqueeze(0);            // [B, L, d]
-    auto h          = encoder_->forward(x.transpose(0, 1), {}, pad).transpose(0, 1);  // [B, L, d]
-    auto keep       = (~pad).to(torch::kFloat).unsqueeze(-1);                         // [B, L, 1]
-    auto pooled     = (h * keep).sum(1) / keep.sum(1).clamp_min(1);                   // [B, d]
+    auto pad        = ids.eq(WordVocabulary::kPad);  // [B, L] true = ignore
+    auto embedded =
+        config_.word_dim > 0
+            ? word_proj_->forward(
+                  word_vectors_.index_select(0, ids.flatten()).view({ids.size(0), L, config_.word_dim}))
+            : words_->forward(ids);                                               // [B, L, d]
+    auto x      = embedded + positions_.slice(0, 0, L).unsqueeze(0);              // [B, L, d]
+    auto h      = encoder_->forward(x.transpose(0, 1), {}, pad).transpose(0, 1);  // [B, L, d]
+    auto keep   = (~pad).to(torch::kFloat).unsqueeze(-1);                         // [B, L, 1]
+    auto pooled = (h * keep).sum(1) / keep.sum(1).clamp_min(1);                   // [B, d]
     return norm_->forward(out_->forward(pooled));
 }
 

@@ -1,9 +1,9 @@
 #pragma once
 
+#include <torch/torch.h>
+
 #include <string>
 #include <vector>
-
-#include <torch/torch.h>
 
 namespace phasefusion::text {
 
@@ -12,7 +12,7 @@ namespace phasefusion::text {
 // with the denoiser, so its parameters() are non-empty and its features must not be cached.
 class TextEncoderImpl : public torch::nn::Module {
   public:
-    virtual int dim() const = 0;
+    virtual int dim() const        = 0;
     virtual bool trainable() const = 0;
     // [B, dim()] for B captions.
     virtual torch::Tensor encode(const std::vector<std::string>& captions) = 0;

@@ -27,7 +27,8 @@ class Scanner {
         PF_FAIL_INPUT((Where{source_, 0, "byte " + std::to_string(pos_)}), "{}", what);
     }
     void skip_ws() {
-        while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\n' || s_[pos_] == '\r' || s_[pos_] == '\t'))
+        while (pos_ < s_.size() &&
+               (s_[pos_] == ' ' || s_[pos_] == '\n' || s_[pos_] == '\r' || s_[pos_] == '\t'))
             ++pos_;
     }
     bool eat(char c) {
@@ -64,7 +65,7 @@ class Scanner {
     }
     float number() {
         skip_ws();
-        float v   = 0;
+        float v      = 0;
         auto [p, ec] = std::from_chars(s_.data() + pos_, s_.data() + s_.size(), v);
         if (ec != std::errc()) fail("expected a number");
         pos_ = static_cast<size_t>(p - s_.data());
@@ -108,7 +109,7 @@ WordVectors read_wink_word_vectors(const std::filesystem::path& file, size_t top
     Scanner sc(text, file.string());
     std::unordered_set<std::string> wanted(also.begin(), also.end());
     WordVectors out;
-    int dim = 0;
+    int dim           = 0;
     bool have_vectors = false;
     sc.expect('{');
     do {

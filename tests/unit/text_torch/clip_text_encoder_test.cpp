@@ -15,7 +15,6 @@ namespace {
 // Max abs difference allowed between two rows holding the same tokens (features are O(1)).
 constexpr double kRowTol = 1e-5;
 
-
 using FileState = TextFeatureCache::FileState;
 
 const char* const kVocab = "data/clip/bpe_simple_vocab_16e6.txt.gz";
