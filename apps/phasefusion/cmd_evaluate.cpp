@@ -1,5 +1,8 @@
 // `phasefusion evaluate`: the paper's table 1 on our data with a Guo et al. evaluator.
+#include <fmt/format.h>
+
 #include <cstdio>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -30,23 +33,38 @@ std::vector<T> parse_list(const std::string& text, const char* flag) {
     return out;
 }
 
-// R-precision top 3 and FID of the "ours" row against a swept setting.
-void plot_sweep(const std::string& dir, const nlohmann::json& report, const char* key,
-                const std::string& name) {
-    std::vector<double> x, r3, fid;
+// R-precision top 3 and FID of the "ours" row against a swept setting, one curve per value of the
+// other setting (DDIM 10, 20, 50 against guidance; guidance 1.5, 2.5, ... against steps).
+void plot_sweep(const std::string& dir, const nlohmann::json& report, const char* key, const char* other,
+                const std::string& other_label) {
+    std::map<double, io::LineSeries> r3, fid;
+    const io::Rgb colours[] = {{40, 90, 220},  {200, 50, 50},  {50, 150, 80},
+                               {220, 140, 20}, {120, 60, 170}, {20, 20, 20}};
     for (const auto& s : report["settings"])
         for (const auto& row : s["rows"])
             if (row["row"] == "ours") {
-                x.push_back(s[key].get<double>());
-                r3.push_back(row["R_precision_top3"]["mean"].get<double>());
-                fid.push_back(row["FID"]["mean"].get<double>());
+                const double o = s[other].get<double>();
+                for (auto* m : {&r3, &fid}) {
+                    auto& series = (*m)[o];
+                    if (series.name.empty()) {
+                        series.name   = fmt::format("{} {:g}", other_label, o);
+                        series.colour = colours[(m->size() - 1) % 6];
+                    }
+                    series.x.push_back(s[key].get<double>());
+                }
+                r3[o].y.push_back(row["R_precision_top3"]["mean"].get<double>());
+                fid[o].y.push_back(row["FID"]["mean"].get<double>());
             }
-    if (x.size() < 2) return;
-    io::write_line_plot(dir + "/r_precision_vs_" + name + ".png",
-                        {{"R-precision top 3", x, r3, {40, 90, 220}}}, "R-precision (top 3) against " + name,
-                        name, "R-precision");
-    io::write_line_plot(dir + "/fid_vs_" + name + ".png", {{"FID", x, fid, {200, 50, 50}}},
-                        "FID against " + name, name, "FID");
+    if (r3.empty() || r3.begin()->second.x.size() < 2) return;
+    auto values = [](const std::map<double, io::LineSeries>& m) {
+        std::vector<io::LineSeries> v;
+        for (const auto& [_, s] : m) v.push_back(s);
+        return v;
+    };
+    io::write_line_plot(dir + "/r_precision_vs_" + std::string(key) + ".png", values(r3),
+                        "R-precision (top 3) against " + std::string(key), key, "R-precision top 3");
+    io::write_line_plot(dir + "/fid_vs_" + std::string(key) + ".png", values(fid),
+                        "FID against " + std::string(key), key, "FID");
 }
 
 }  // namespace
@@ -112,8 +130,8 @@ RunFn setup_evaluate(CLI::App& app) {
         if (!f->plot_dir.empty()) {
             std::filesystem::create_directories(f->plot_dir);
             const auto j = nlohmann::json::parse(r.json);
-            plot_sweep(f->plot_dir, j, "guidance", "guidance");
-            plot_sweep(f->plot_dir, j, "steps", "steps");
+            plot_sweep(f->plot_dir, j, "guidance", "steps", "DDIM");
+            plot_sweep(f->plot_dir, j, "steps", "guidance", "guidance");
         }
         return 0;
     };
