@@ -67,6 +67,55 @@ void plot_sweep(const std::string& dir, const nlohmann::json& report, const char
                         "FID against " + std::string(key), key, "FID");
 }
 
+// "cut + pose (paper)", "blend 30 + pose 0.5": short enough for the plots' legend.
+std::string short_label(const nlohmann::json& row) {
+    if (row["row"] == "real") return "real";
+    std::string s = row["blend_frames"].get<int>() == 0
+                        ? std::string("cut")
+                        : fmt::format("blend {}", row["blend_frames"].get<int>());
+    if (row["start_pose"].get<bool>())
+        s += row["pose_guidance"].is_number()
+                 ? fmt::format(" + pose {:g}", row["pose_guidance"].get<double>())
+                 : std::string(" + pose (paper)");
+    return s;
+}
+
+// The transition table's curves around the join, one line per row: jerk (FlowMDM's crop; x is the
+// centre of each jerk frame's 4 positions relative to the step) and the PAE reconstruction error.
+void plot_transitions(const std::string& dir, const nlohmann::json& t) {
+    if (t.is_null()) return;
+    const io::Rgb colours[] = {{20, 20, 20}, {200, 50, 50}, {220, 140, 20}, {40, 90, 220}, {50, 150, 80}};
+    std::vector<io::LineSeries> jerk, pae;
+    const int W = t["config"]["jerk_window_frames"].get<int>();
+    for (const auto& row : t["rows"]) {
+        const io::Rgb c = colours[jerk.size() % 5];
+        io::LineSeries s{short_label(row), {}, {}, c};
+        const auto& curve = row["mean_jerk_curve"];
+        for (size_t i = 0; i < curve.size(); ++i)
+            if (curve[i].is_number()) {
+                s.x.push_back(static_cast<double>(i) - W / 2 + 2);
+                s.y.push_back(curve[i].get<double>());
+            }
+        jerk.push_back(s);
+        if (row.contains("pae_error_curve_mm")) {
+            const auto& e = row["pae_error_curve_mm"];
+            io::LineSeries p{short_label(row), {}, {}, c};
+            for (size_t i = 0; i < e.size(); ++i) {
+                p.x.push_back(static_cast<double>(i) - static_cast<double>(e.size() / 2));
+                p.y.push_back(e[i].get<double>());
+            }
+            pae.push_back(p);
+        }
+    }
+    io::write_line_plot(dir + "/jerk_around_join.png", jerk,
+                        "Max-joint jerk around the join (mean over joins)", "frames from the join",
+                        "jerk (m / frame^3)");
+    if (!pae.empty())
+        io::write_line_plot(dir + "/pae_error_around_join.png", pae,
+                            "PAE reconstruction error around the join (paper fig. 5)", "frames from the join",
+                            "mean joint error (mm)");
+}
+
 }  // namespace
 
 RunFn setup_evaluate(CLI::App& app) {
@@ -109,6 +158,16 @@ RunFn setup_evaluate(CLI::App& app) {
     app.add_option("--markdown", f->markdown, "Also write the table in the paper's layout");
     app.add_option("--plot-dir", f->plot_dir,
                    "Also draw R-precision and FID against a swept guidance or steps");
+    app.add_option("--transitions", f->o.transition_pairs,
+                   "Caption pairs of the split to join for the transition table (0: none)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 100000));
+    app.add_option("--transition-loops", f->o.transition_loops, "Captions generated as loops (seam error)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 100000));
+    app.add_option("--pae", f->o.pae,
+                   "PAE with its encoder (MODEL_DIR/pae.pfb) for the paper's reconstruction metric at joins "
+                   "(default: the model folder's; a packed model has only the decoder)");
     app.add_flag("--no-progress", f->o.quiet, "No progress bar");
     return [f]() {
         auto& o      = f->o;
@@ -132,6 +191,7 @@ RunFn setup_evaluate(CLI::App& app) {
             const auto j = nlohmann::json::parse(r.json);
             plot_sweep(f->plot_dir, j, "guidance", "steps", "DDIM");
             plot_sweep(f->plot_dir, j, "steps", "guidance", "guidance");
+            plot_transitions(f->plot_dir, j["transitions"]);
         }
         return 0;
     };

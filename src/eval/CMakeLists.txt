@@ -1,6 +1,7 @@
 # Evaluation: reports on what a model generates (torch, through src/model).
 if(PF_WITH_TORCH)
-    add_library(pf_eval STATIC composition_report.cpp diffusion_eval.cpp evaluation.cpp generation_report.cpp)
+    add_library(pf_eval STATIC composition_report.cpp diffusion_eval.cpp evaluation.cpp generation_report.cpp
+                         pae_reconstruction_error.cpp transition_evaluation.cpp)
     target_link_libraries(pf_eval PUBLIC pf_model pf_data pf_eval_motion pf_eval_guo)
     pf_use_torch(pf_eval)
     pf_set_warnings(pf_eval)
@@ -15,7 +16,7 @@ endif()
 
 # Smoothness and transition metrics on joint positions (jerk, seams, skating): torch-free, so the
 # metrics and their tests build without libtorch.
-add_library(pf_eval_motion STATIC motion_smoothness.cpp)
+add_library(pf_eval_motion STATIC join_metrics.cpp motion_smoothness.cpp nearest_clip.cpp)
 target_link_libraries(pf_eval_motion PUBLIC pf_motion pf_core)
 pf_set_warnings(pf_eval_motion)
 

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "data/dataset_dir.h"
+#include "eval/join_metrics.h"
 #include "eval/motion_smoothness.h"
 #include "model/text_to_motion.h"
 #include "motion/hml_layout.h"
@@ -89,24 +90,16 @@ JointPositions concat_next(const JointPositions& j, const JointPositions& next) 
     return out;
 }
 
-double mean_of(const std::vector<double>& v) {
-    return v.empty() ? 0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-
+// A set of joins and how far each join's second segment strays from its prompt alone.
 struct JoinStats {
-    std::vector<std::vector<double>> curves;
-    std::vector<double> step_mm, step_ratio, stray_mm;
+    JoinSet joins;
+    std::vector<double> stray_mm;
 };
 
 json summarize(const JoinStats& s, double gt_level) {
-    auto js = summarize_jerk_curves(s.curves, gt_level);
-    return {{"joins", s.curves.size()},
-            {"join_step_mm", mean_of(s.step_mm)},
-            {"join_step_over_median_step", mean_of(s.step_ratio)},
-            {"peak_jerk", js.peak_jerk},
-            {"area_under_jerk", js.area_under_jerk},
-            {"stray_from_prompt_mm", s.stray_mm.empty() ? json(nullptr) : json(mean_of(s.stray_mm))},
-            {"mean_jerk_curve", js.mean_curve}};
+    json j                    = summarize_joins(s.joins, gt_level);
+    j["stray_from_prompt_mm"] = s.stray_mm.empty() ? json(nullptr) : json(mean_of(s.stray_mm));
+    return j;
 }
 
 }  // namespace
@@ -117,8 +110,7 @@ std::string composition_report(const CompositionReportOptions& o) {
     data::DatasetDir dir(o.data_dir);
     const auto ids = dir.split_ids(o.split);
     PF_EXPECT_INPUT(!ids.empty(), (Where{o.data_dir.string(), 0, o.split}), "no clips in the split");
-    const int W    = o.jerk_window;
-    const int half = W / 2;
+    const int W = o.jerk_window;
     json report;
     report["model"]  = {{"name", gen.info().name}, {"sha256", gen.info().digest}};
     report["data"]   = {{"dir", o.data_dir.string()}, {"split", o.split}, {"clips", ids.size()}};
@@ -129,21 +121,11 @@ std::string composition_report(const CompositionReportOptions& o) {
                         {"default_blend_frames", model::kDefaultBlendFrames}};
 
     // Real motion: the jerk level of every frame (AUJ's reference) and joins in the middle of clips.
-    std::vector<double> all_jerk;
-    JoinStats real;
-    for (const auto& id : ids) {
-        JointPositions j = dir.read_joints(id);
-        if (j.n_frames < W + 4) continue;
-        auto jerk = max_joint_jerk(j);
-        all_jerk.insert(all_jerk.end(), jerk.begin(), jerk.end());
-        const int join = j.n_frames / 2;
-        real.curves.push_back(jerk_curve(j, join - half, W - 3));
-        const double step = join_step(j, join), med = median_frame_step(j);
-        real.step_mm.push_back(step * kMm);
-        real.step_ratio.push_back(med > 0 ? step / med : 0);
-    }
-    const double gt_level        = mean_of(all_jerk);
-    report["real"]               = summarize(real, gt_level);
+    std::vector<JointPositions> real_clips;
+    for (const auto& id : ids) real_clips.push_back(dir.read_joints(id));
+    const RealJoins real_set     = real_joins(real_clips, W);
+    const double gt_level        = real_set.jerk_level;
+    report["real"]               = summarize_joins(real_set.joins, gt_level);
     report["real"]["jerk_level"] = gt_level;
 
     const std::vector<std::pair<std::string, std::string>> pairs = {
@@ -181,8 +163,8 @@ std::string composition_report(const CompositionReportOptions& o) {
     };
 
     json transitions = json::object();
-    JoinStats unjoined;
-    std::vector<JoinStats> per_variant(variants.size());
+    JoinStats unjoined{JoinSet(W), {}};
+    std::vector<JoinStats> per_variant(variants.size(), JoinStats{JoinSet(W), {}});
     for (size_t p = 0; p < pairs.size(); ++p)
         for (int s = 0; s < o.seeds; ++s) {
             // The second prompt alone, same seed: what "staying on the prompt" is measured against.
@@ -192,11 +174,7 @@ std::string composition_report(const CompositionReportOptions& o) {
             const auto alone_m      = gen.generate(alone);
             const FeatureFrames ref = alone_m.features;
             // Generated motion with no join: its jerk at the same place, the level a join is judged against.
-            const double med  = median_frame_step(alone_m.joints),
-                         step = join_step(alone_m.joints, seg_frames / 2);
-            unjoined.curves.push_back(jerk_curve(alone_m.joints, seg_frames / 2 - half, W - 3));
-            unjoined.step_mm.push_back(step * kMm);
-            unjoined.step_ratio.push_back(med > 0 ? step / med : 0);
+            unjoined.joins.add(alone_m.joints, seg_frames / 2);
             bar.advance(1);
             for (size_t v = 0; v < variants.size(); ++v) {
                 auto q     = base_request();
@@ -209,10 +187,7 @@ std::string composition_report(const CompositionReportOptions& o) {
                 const auto m    = gen.generate(q);
                 const int join  = seg_frames;
                 auto& st        = per_variant[v];
-                st.curves.push_back(jerk_curve(m.joints, join - half, W - 3));
-                const double step = join_step(m.joints, join), med = median_frame_step(m.joints);
-                st.step_mm.push_back(step * kMm);
-                st.step_ratio.push_back(med > 0 ? step / med : 0);
+                st.joins.add(m.joints, join);
                 st.stray_mm.push_back(
                     nearest_frame_distance(m.features, join + variants[v].blend, 2 * seg_frames, ref) * kMm);
                 bar.advance(1);

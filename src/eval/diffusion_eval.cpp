@@ -12,6 +12,7 @@
 #include "core/log.h"
 #include "core/runtime.h"
 #include "data/dataset_dir.h"
+#include "eval/nearest_clip.h"
 #include "io/motion_npy.h"
 #include "model/motion_generator.h"
 #include "motion/hml_layout.h"
@@ -25,34 +26,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-// Root-relative joints [T, J-1, 3] of raw features: the ric slice.
-std::vector<float> ric_of(const motion::FeatureFrames& f, const motion::HmlLayout& layout) {
-    std::vector<float> out;
-    out.reserve(static_cast<size_t>(f.n_frames) * layout.ric.size);
-    for (int t = 0; t < f.n_frames; ++t)
-        out.insert(out.end(), f.row(t) + layout.ric.begin, f.row(t) + layout.ric.end());
-    return out;
-}
-
-// Smallest mean per-joint distance (m) of g[0:W] against r[s:s+W] over s; W = min(window, Tg, Tr).
-double aligned_distance(const std::vector<float>& g, int Tg, const std::vector<float>& r, int Tr,
-                        int n_joints, int window) {
-    const int W = std::min({window, Tg, Tr});
-    double best = std::numeric_limits<double>::infinity();
-    for (int s = 0; s + W <= Tr; ++s) {
-        double sum = 0;
-        for (int t = 0; t < W && sum < best * W * n_joints; ++t)
-            for (int j = 0; j < n_joints; ++j) {
-                const float* a = &g[(static_cast<size_t>(t) * n_joints + j) * 3];
-                const float* b = &r[(static_cast<size_t>(s + t) * n_joints + j) * 3];
-                sum += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                                 (a[2] - b[2]) * (a[2] - b[2]));
-            }
-        best = std::min(best, sum / (static_cast<double>(W) * n_joints));
-    }
-    return best;
-}
 
 struct Clip {
     std::string id, label;
@@ -135,7 +108,7 @@ std::string evaluate_diffusion(const DiffusionEvalOptions& o) {
         c.label    = caps.front().text;
         auto f     = dir.read_features(id);
         c.n_frames = f.n_frames;
-        c.ric      = ric_of(f, layout);
+        c.ric      = ric_rows(f, layout);
         if (!first_clip.count(c.label)) {
             first_clip[c.label] = static_cast<int>(clips.size());
             labels.push_back(c.label);
@@ -189,7 +162,7 @@ std::string evaluate_diffusion(const DiffusionEvalOptions& o) {
             r.sampler.guidance.scale = s;
             auto motions             = gen.generate(r);
             for (size_t i = 0; i < labels.size(); ++i) {
-                auto g = ric_of(motions[i], layout);
+                auto g = ric_rows(motions[i], layout);
                 results.push_back(query(g, motions[i].n_frames, labels[i], clips, J, o.window, -1));
                 if (k > 0) continue;
                 per_label.push_back({{"label", labels[i]},

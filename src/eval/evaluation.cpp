@@ -7,6 +7,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
 #include <random>
 
 #include "core/error.h"
@@ -14,7 +15,10 @@
 #include "data/dataset_dir.h"
 #include "eval/guo_evaluator.h"
 #include "eval/text_motion_metrics.h"
+#include "eval/transition_evaluation.h"
 #include "model/text_to_motion.h"
+#include "phase/pae_model_file.h"
+#include "phase/phase_codec.h"
 
 namespace phasefusion::eval {
 namespace {
@@ -122,8 +126,33 @@ EvaluationReport evaluate(const EvaluationOptions& o) {
             rows.push_back({L == 1 ? "ours" : fmt::format("ours ({}, {}x)", m, L), L, m});
         }
     const int n_settings = static_cast<int>(o.guidance.size() * o.steps.size());
-    const int64_t total  = static_cast<int64_t>(n_settings) * o.replications *
-                          (static_cast<int64_t>(rows.size() - 1) * N + o.mm_captions * o.mm_repeats);
+    // Transitions: consecutive clips of one seeded order give the caption pairs.
+    PF_EXPECT_INPUT(o.transition_pairs >= 0 && o.transition_loops >= 0, (Where{"", 0, "--transitions"}),
+                    "must be >= 0");
+    std::vector<std::pair<std::string, std::string>> pairs;
+    {
+        std::mt19937_64 rng(o.seed * 1000003ULL + 77);
+        std::vector<int> order(static_cast<size_t>(N));
+        std::iota(order.begin(), order.end(), 0);
+        std::shuffle(order.begin(), order.end(), rng);
+        for (int i = 0; i + 1 < N && static_cast<int>(pairs.size()) < o.transition_pairs; i += 2)
+            pairs.emplace_back(clips[order[i]].captions.front().text,
+                               clips[order[i + 1]].captions.front().text);
+    }
+    TransitionEvalOptions topt;
+    topt.steps    = o.steps.front();
+    topt.guidance = o.guidance.front();
+    topt.loops    = pairs.empty() ? 0 : o.transition_loops;
+    topt.seed     = o.seed;
+    topt.threads  = o.threads;
+    std::optional<phase::PhaseCodec> pae;
+    fs::path pae_path = o.pae;
+    if (pae_path.empty() && fs::is_directory(o.model)) pae_path = o.model / phase::kPAEModelFile;
+    if (!pairs.empty() && !pae_path.empty()) pae.emplace(phase::PhaseCodec::load(pae_path));
+
+    const int64_t total = static_cast<int64_t>(n_settings) * o.replications *
+                              (static_cast<int64_t>(rows.size() - 1) * N + o.mm_captions * o.mm_repeats) +
+                          (pairs.empty() ? 0 : transition_generations(static_cast<int>(pairs.size()), topt));
     ProgressBar bar("evaluate", total, "motion", o.quiet);
 
     auto generate = [&](const std::string& text, int n, int L, const std::string& mode, uint64_t seed,
@@ -255,6 +284,17 @@ EvaluationReport evaluate(const EvaluationOptions& o) {
             }
             settings.push_back({{"guidance", g}, {"steps", steps}, {"rows", table}});
         }
+    json transitions;
+    if (!pairs.empty()) {
+        RealTakes real;
+        for (const auto& id : dir.split_ids(o.split)) {
+            real.features.push_back(dir.read_features(id));
+            real.joints.push_back(dir.read_joints(id));
+        }
+        transitions = evaluate_transitions(gen, pae ? &*pae : nullptr, pairs, real, topt, bar);
+        transitions["config"]["pae"] = pae ? json(pae_path.string()) : json(nullptr);
+        markdown += transition_markdown(transitions);
+    }
     bar.finish();
     json report = {{"model", {{"name", gen.info().name}, {"sha256", gen.info().digest}}},
                    {"evaluator", o.evaluator.string()},
@@ -267,7 +307,8 @@ EvaluationReport evaluate(const EvaluationOptions& o) {
                      {"mm_repeats", o.mm_repeats},
                      {"mm_pairs", o.mm_repeats / 2},
                      {"seed", o.seed}}},
-                   {"settings", settings}};
+                   {"settings", settings},
+                   {"transitions", transitions}};
     return {report.dump(1), markdown};
 }
 

@@ -16,7 +16,7 @@ namespace phasefusion::eval {
 // (length, mode); metrics from src/eval/text_motion_metrics.h: R-precision top 1/2/3 (batches of
 // 32, drop_last), MM-Dist, FID against the real embeddings, Diversity (min(300, N - 1) pairs), and
 // MultiModality (mm_repeats samples of mm_captions captions, mm_repeats / 2 pairs); mean and 95 %
-// confidence interval (1.96 std / sqrt(R)) over replications.
+// confidence interval (1.96 std / sqrt(R)) over replications. Then the transition table.
 struct EvaluationOptions {
     std::filesystem::path model, evaluator, data_dir;
     std::string split              = "test";
@@ -31,6 +31,12 @@ struct EvaluationOptions {
     int mm_repeats                 = 10;
     int threads                    = 0;
     bool quiet                     = false;
+    // The transition table (transition_evaluation.h) over this many caption pairs of the split, at
+    // the first guidance and steps; 0: none. `pae`: a PAE with its encoder for the paper's
+    // reconstruction metric (empty: MODEL/pae.pfb when the model is a folder, else no such column).
+    int transition_pairs = 32;
+    int transition_loops = 16;
+    std::filesystem::path pae;
 };
 
 struct EvaluationReport {

@@ -7,6 +7,7 @@
 
 #include "core/progress.h"
 #include "data/dataset_dir.h"
+#include "eval/nearest_clip.h"
 #include "model/text_to_motion.h"
 #include "motion/facing.h"
 #include "motion/hml_layout.h"
@@ -43,37 +44,6 @@ double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     const size_t n = v.size();
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// Root-relative joints [T, (J-1)*3] in metres, from raw features.
-std::vector<float> ric_rows(const motion::FeatureFrames& f, const motion::HmlLayout& L) {
-    std::vector<float> out;
-    out.reserve(static_cast<size_t>(f.n_frames) * L.ric.size);
-    for (int t = 0; t < f.n_frames; ++t)
-        out.insert(out.end(), f.row(t) + L.ric.begin, f.row(t) + L.ric.begin + L.ric.size);
-    return out;
-}
-
-// Smallest mean per-joint distance of a window of `gen` slid along `real` (both [T, (J-1)*3]).
-double aligned_distance(const std::vector<float>& gen, int Tg, const std::vector<float>& real, int Tr,
-                        int width, int window) {
-    const int n_joints = width / 3;
-    const int W        = std::min({window, Tg, Tr});
-    const int g0       = (Tg - W) / 2;
-    double best        = 1e30;
-    for (int s = 0; s + W <= Tr; ++s) {
-        double sum = 0;
-        for (int t = 0; t < W && sum < best * W * n_joints; ++t) {
-            const float* a = &gen[static_cast<size_t>(g0 + t) * width];
-            const float* b = &real[static_cast<size_t>(s + t) * width];
-            for (int j = 0; j < n_joints; ++j)
-                sum += std::sqrt((a[3 * j] - b[3 * j]) * (a[3 * j] - b[3 * j]) +
-                                 (a[3 * j + 1] - b[3 * j + 1]) * (a[3 * j + 1] - b[3 * j + 1]) +
-                                 (a[3 * j + 2] - b[3 * j + 2]) * (a[3 * j + 2] - b[3 * j + 2]));
-        }
-        best = std::min(best, sum / (W * n_joints));
-    }
-    return best;
 }
 
 }  // namespace
@@ -191,8 +161,8 @@ std::string generation_report(const GenerationReportOptions& o) {
         std::string best_id;
         double best = 1e30;
         for (const auto& id : ids) {
-            const double d =
-                aligned_distance(g, m.features.n_frames, real_ric[id], real_T[id], layout.ric.size, o.window);
+            const double d = aligned_distance(g, m.features.n_frames, real_ric[id], real_T[id],
+                                              layout.ric.size / 3, o.window, QueryFrames::Middle);
             if (d < best) best = d, best_id = id;
         }
         prompts.push_back({{"text", text},

@@ -202,3 +202,24 @@ std::vector<double> pose_embedding(const motion::FeatureFrames& features,
 }
 
 }  // namespace phasefusion::phase
+
+namespace phasefusion::phase {
+
+std::vector<float> resample_segment(const motion::FeatureFrames& f, int ts, int te, int n) {
+    PF_EXPECT_INPUT(0 <= ts && ts < te && te < f.n_frames, (Where{"", 0, "segment"}),
+                    "[{}, {}] is not a segment of {} frames", ts, te, f.n_frames);
+    PF_EXPECT_INPUT(n >= 2, (Where{"", 0, "encoder_frames"}), "needs >= 2 frames, got {}", n);
+    const int D = f.dim;
+    std::vector<float> out(static_cast<size_t>(D) * n);
+    for (int l = 0; l < n; ++l) {
+        const double x = ts + (te - ts) * static_cast<double>(l) / static_cast<double>(n - 1);
+        const int x0 = static_cast<int>(x), x1 = std::min(x0 + 1, te);
+        const double u = x - x0;
+        for (int k = 0; k < D; ++k)
+            out[static_cast<size_t>(k) * n + l] =
+                static_cast<float>((1 - u) * f.row(x0)[k] + u * f.row(x1)[k]);
+    }
+    return out;
+}
+
+}  // namespace phasefusion::phase

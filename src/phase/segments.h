@@ -76,3 +76,12 @@ std::vector<double> pose_embedding(const motion::FeatureFrames& features,
 int pose_embedding_dim(int feature_dim);
 
 }  // namespace phasefusion::phase
+
+namespace phasefusion::phase {
+
+// The PAE encoder's input (paper 3.2): frames [ts, te] of `frames` (normalised features) resampled
+// linearly to `n` frames, channel-major [D, n] as the encoder's conv reads it. BadInput unless
+// 0 <= ts < te < frames.n_frames and n >= 2.
+std::vector<float> resample_segment(const motion::FeatureFrames& frames, int ts, int te, int n);
+
+}  // namespace phasefusion::phase

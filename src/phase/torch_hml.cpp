@@ -45,4 +45,10 @@ torch::Tensor root_relative_joints(const torch::Tensor& f, const motion::HmlLayo
     return torch::cat({torch::zeros({B, T, 1, 3}, f.options()), ric - off}, 2);
 }
 
+torch::Tensor mpjpe_per_frame(const torch::Tensor& a, const torch::Tensor& b, const motion::HmlLayout& layout,
+                              JointFrame frame) {
+    auto joints = frame == JointFrame::Global ? recover_from_ric_torch : root_relative_joints;
+    return (joints(a, layout) - joints(b, layout)).norm(2, -1).mean(-1);
+}
+
 }  // namespace phasefusion::phase

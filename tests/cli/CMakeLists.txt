@@ -17,7 +17,10 @@ if(PF_WITH_TORCH)
 endif()
 # train-diffusion kill/resume and sample, on a tiny PAE trained in the test.
 if(PF_WITH_TORCH)
-    target_sources(test_cli PRIVATE train_diffusion_test.cpp generate_test.cpp)
+    target_sources(test_cli PRIVATE train_diffusion_test.cpp generate_test.cpp generation_fixture.cpp)
+    # evaluate (issue 18): its transition table's real row is checked against pf_eval_motion here.
+    target_sources(test_cli PRIVATE evaluate_test.cpp)
+    target_link_libraries(test_cli PRIVATE pf_data pf_eval_motion)
 endif()
 # scripts/convert_guo_evaluator.py against GuoEvaluator::load, on tests/fixtures/guo_evaluator_reference.py.
 # Its own executable: the only torch TU here, so test_cli stays free of libtorch and its PCH.

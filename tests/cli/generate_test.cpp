@@ -9,6 +9,7 @@
 
 #include "cli_run.h"
 #include "core/atomic_file.h"
+#include "generation_fixture.h"
 #include "io/bundle_file.h"
 #include "io/npy.h"
 #include "support/temp_dir.h"
@@ -20,34 +21,12 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// A word-vector file in the npm package's layout: 4-d vectors, "walks" and "ambles" close together.
-fs::path write_vectors(const TempDir& dir) {
-    const std::string text = R"({"precision":8,"dimensions":4,"size":7,"words":[],"vectors":{
-        "a":[0.1,0.0,0.2,0.0,0.3,0],"person":[0.5,0.1,0.0,0.2,0.6,1],"walks":[1.0,0.9,0.0,0.1,1.4,2],
-        "ambles":[0.95,0.92,0.05,0.1,1.3,3],"runs":[0.0,0.1,1.0,0.9,1.4,4],"the":[0.2,0.2,0.2,0.2,0.4,5],
-        "jogs":[0.05,0.1,0.95,0.9,1.3,6]},"unkVector":[0,0,0,0]})";
-    write_file_atomic(dir / "vectors.json", text);
-    return dir / "vectors.json";
-}
-
 class Generate : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
         dir_   = new TempDir();
         model_ = diffusion_model_dir(*dir_, "m");
-        json c = {{"d_model", 32},          {"n_layers", 1},
-                  {"n_heads", 2},           {"ff_dim", 64},
-                  {"text_dim", 16},         {"text_layers", 1},
-                  {"text_heads", 2},        {"text_ff_dim", 32},
-                  {"diffusion_steps", 100}, {"batch_size", 4},
-                  {"motion_rows", 2},       {"steps", 12},
-                  {"warmup_steps", 2},      {"checkpoint_every", 50},
-                  {"validate_every", 6},    {"threads", 1},
-                  {"text_word_dim", 4},     {"text_word_vectors", write_vectors(*dir_).string()},
-                  {"text_vocab_top", 3},    {"timing_head", true},
-                  {"mirror", true}};
-        write_file_atomic(*dir_ / "gen.json", c.dump());
-        auto t = run(train_diffusion_args(model_, *dir_ / "gen.json"), 300);
+        auto t = run(train_diffusion_args(model_, tiny_generation_config(*dir_)), 300);
         ASSERT_EQ(t.exit_code, 0) << t.describe();
         for (const auto& [name, extra] : {std::pair<std::string, std::string>{"m16.pfb", ""},
                                           {"m32.pfb", "--fp32"},

@@ -205,5 +205,23 @@ TEST(PoseEmbedding, BadInputs) {
     EXPECT_TRUE(throws_bad_input([&] { pose_embedding(frames, mean, stdev); }, "ric[4], frame 2"));
 }
 
+TEST(ResampleSegment, LinearInterpolationChannelMajor) {
+    // Two channels: c0 = t, c1 = 10 t. Frames [2, 6] to 5 samples land on whole frames 2..6; to 3
+    // samples on 2, 4, 6; to 9 samples on halves (exact in float).
+    motion::FeatureFrames f(8, 2);
+    for (int t = 0; t < 8; ++t) f.row(t)[0] = static_cast<float>(t), f.row(t)[1] = static_cast<float>(10 * t);
+    const auto five = resample_segment(f, 2, 6, 5);
+    ASSERT_EQ(five.size(), 10u);
+    for (int l = 0; l < 5; ++l) {
+        EXPECT_EQ(five[l], static_cast<float>(2 + l));             // channel 0
+        EXPECT_EQ(five[5 + l], static_cast<float>(10 * (2 + l)));  // channel 1
+    }
+    const auto nine = resample_segment(f, 2, 6, 9);
+    for (int l = 0; l < 9; ++l) EXPECT_FLOAT_EQ(nine[l], 2.0f + 0.5f * static_cast<float>(l));
+    EXPECT_THROW(resample_segment(f, 6, 6, 5), Error);
+    EXPECT_THROW(resample_segment(f, 2, 8, 5), Error);
+    EXPECT_THROW(resample_segment(f, 2, 6, 1), Error);
+}
+
 }  // namespace
 }  // namespace phasefusion::phase

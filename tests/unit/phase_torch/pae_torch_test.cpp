@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "core/error.h"
@@ -43,6 +44,28 @@ TEST(TorchHml, RootRelativeJointsPutTheRootAtTheOrigin) {
     // Joint 1's y is its ric height minus the root height.
     double want = f[1][3][4 + 1].item<double>() - f[1][3][3].item<double>();
     EXPECT_DOUBLE_EQ(rel[1][3][1][1].item<double>(), want);
+}
+
+TEST(TorchHml, MpjpeAgainstHandComputedValues) {
+    // Standing still at the origin, root 1 m up. Frame 0: joint 3 (ric entry 2) off by (0.3, 0.4, 0),
+    // a 3-4-5 triangle: 0.5 m on one of 22 joints. Frame 1: every non-root joint off by 0.22 m in z
+    // (21 of 22 joints). And b's root moves 0.5 m in x between frames 0 and 1 (velocity of frame 0),
+    // which only the global error sees.
+    const motion::HmlLayout L(22);
+    auto a = torch::zeros({1, 2, 263}, torch::kDouble);
+    a.index_put_({0, torch::indexing::Slice(), L.root_y.begin}, 1.0);
+    auto b                           = a.clone();
+    b[0][0][L.ric.begin + 2 * 3 + 0] = 0.3;
+    b[0][0][L.ric.begin + 2 * 3 + 1] = 0.4;
+    for (int j = 0; j < 21; ++j) b[0][1][L.ric.begin + 3 * j + 2] = 0.22;
+    b[0][0][L.root_linear_velocity.begin] = 0.5;
+    auto rel                              = mpjpe_per_frame(a, b, L, JointFrame::RootRelative);
+    ASSERT_EQ(rel.sizes(), (torch::IntArrayRef{1, 2}));
+    EXPECT_NEAR(rel[0][0].item<double>(), 0.5 / 22, 1e-12);
+    EXPECT_NEAR(rel[0][1].item<double>(), 21 * 0.22 / 22, 1e-12);
+    auto glob = mpjpe_per_frame(a, b, L, JointFrame::Global);
+    EXPECT_NEAR(glob[0][0].item<double>(), 0.5 / 22, 1e-12);
+    EXPECT_NEAR(glob[0][1].item<double>(), (0.5 + 21 * std::hypot(0.5, 0.22)) / 22, 1e-12);
 }
 
 TEST(PeriodicPAE, SignalMatchesTheReferenceEvaluation) {
