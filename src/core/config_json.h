@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -31,11 +32,12 @@ bool json_fits(const nlohmann::json& v) {
     } else if constexpr (std::is_same_v<T, std::string>) {
         return v.is_string();
     } else if constexpr (std::is_integral_v<T>) {
+        // std::cmp_*: a plain comparison of -1 with an unsigned T's limits converts -1 to its max.
         if (v.is_number_unsigned())
-            return v.get<unsigned long long>() <=
-                   static_cast<unsigned long long>(std::numeric_limits<T>::max());
-        return v.is_number_integer() && v.get<long long>() >= std::numeric_limits<T>::min() &&
-               v.get<long long>() <= std::numeric_limits<T>::max();
+            return std::cmp_less_equal(v.get<unsigned long long>(), std::numeric_limits<T>::max());
+        return v.is_number_integer() &&
+               std::cmp_greater_equal(v.get<long long>(), std::numeric_limits<T>::min()) &&
+               std::cmp_less_equal(v.get<long long>(), std::numeric_limits<T>::max());
     } else {
         return v.is_number() && std::isfinite(v.get<double>());
     }

@@ -66,6 +66,16 @@ TEST(ConfigJson, RefusesWrongTypesOutOfRangeIntegersAndUnknownKeys) {
     EXPECT_NE(error_of("[1]").find("expected a JSON object"), std::string::npos);
 }
 
+TEST(ConfigJson, UnsignedFieldsRefuseNegatives) {
+    // A seed is uint64_t: -1 must not wrap to 2^64 - 1, while the full unsigned range is accepted.
+    EXPECT_TRUE(json_fits<uint64_t>(nlohmann::json::parse("18446744073709551615")));
+    EXPECT_TRUE(json_fits<uint64_t>(nlohmann::json::parse("0")));
+    EXPECT_FALSE(json_fits<uint64_t>(nlohmann::json::parse("-1")));
+    EXPECT_FALSE(json_fits<unsigned>(nlohmann::json::parse("-1")));
+    EXPECT_FALSE(json_fits<unsigned>(nlohmann::json::parse("4294967296")));
+    EXPECT_TRUE(json_fits<int>(nlohmann::json::parse("-1")));
+}
+
 TEST(TrainingResume, FieldsThatOnlyChangeHowLongARunGoesMayDiffer) {
     nlohmann::json a = {{"steps", 10}, {"threads", 1}, {"time_budget_s", 0}};
     nlohmann::json b = {{"steps", 10}, {"threads", 2}, {"time_budget_s", 60}};
