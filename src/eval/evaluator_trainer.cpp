@@ -731,6 +731,17 @@ EvaluatorTrainSummary train_evaluator(const EvaluatorTrainOptions& o) {
         e.motion_encoder()->train();
         double ema  = 0;
         const int B = std::min<int>(c.batch_size, static_cast<int>(train.items.size()));
+        // One validation, logged; the caller decides whether it is the best so far.
+        auto validate_and_log = [&] {
+            const auto v = validate_match(e, val, c);
+            log_lines.push_back({{"stage", "match"},
+                                 {"step", step},
+                                 {"seconds", now_s()},
+                                 {"train_loss", ema},
+                                 {"val_loss", v.loss},
+                                 {"val_r1", v.r1}});
+            return v.loss;
+        };
         while (step < c.match_steps && !out_of_time(c.time_budget_s)) {
             throw_if_cancelled();
             const uint64_t seed = step_seed(c.seed, step) ^ 0x5bd1e995ull;
@@ -759,26 +770,14 @@ EvaluatorTrainSummary train_evaluator(const EvaluatorTrainOptions& o) {
                                                  best_match < 1e299 ? best_match : 0.0));
             shown = now;
             if (step % c.validate_every == 0) {
-                auto v = validate_match(e, val, c);
-                log_lines.push_back({{"stage", "match"},
-                                     {"step", step},
-                                     {"seconds", now_s()},
-                                     {"train_loss", ema},
-                                     {"val_loss", v.loss},
-                                     {"val_r1", v.r1}});
-                if (v.loss < best_match) write_best(v.loss);
+                const double val_loss = validate_and_log();
+                if (val_loss < best_match) write_best(val_loss);
             }
             if (step % c.checkpoint_every == 0) save_checkpoint();
         }
         bar.finish();
-        auto v = validate_match(e, val, c);
-        log_lines.push_back({{"stage", "match"},
-                             {"step", step},
-                             {"seconds", now_s()},
-                             {"train_loss", ema},
-                             {"val_loss", v.loss},
-                             {"val_r1", v.r1}});
-        if (v.loss < best_match || !fs::exists(o.out)) write_best(v.loss);
+        const double val_loss = validate_and_log();
+        if (val_loss < best_match || !fs::exists(o.out)) write_best(val_loss);
         summary.match_steps = step;
         // Stopped by the time budget: stage 1 stays, so a larger budget continues from here.
         if (step >= c.match_steps) stage = 2;
