@@ -39,6 +39,9 @@ add_subdirectory(src/motion)
 add_subdirectory(src/io)
 add_subdirectory(src/data)
 add_subdirectory(src/phase)
+# Below phase/ in the layers (phase/ and diffusion/ link it), added after it so that the torch PCH
+# target stays where phase/ creates it.
+add_subdirectory(src/train)
 add_subdirectory(src/text)
 add_subdirectory(src/diffusion)
 add_subdirectory(src/compose)

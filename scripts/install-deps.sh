@@ -10,6 +10,7 @@ blas=(libopenblas0-openmp)
 packages=(
     build-essential cmake ninja-build ccache git pkg-config
     libtorch-dev libgoogle-perftools-dev
+    libgloo-dev  # the Gloo headers that libtorch's c10d headers include (distributed training)
     python3-torch
     libgtest-dev libgmock-dev googletest
     libfmt-dev nlohmann-json3-dev libcli11-dev libcairo2-dev

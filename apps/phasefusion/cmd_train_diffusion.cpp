@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "diffusion/diffusion_config.h"
 #include "diffusion/diffusion_trainer.h"
+#include "distributed_flags.h"
 
 namespace phasefusion::cli {
 
@@ -20,8 +21,9 @@ struct TrainDiffusionFlags {
 }  // namespace
 
 RunFn setup_train_diffusion(CLI::App& app) {
-    auto f = std::make_shared<TrainDiffusionFlags>();
-    auto o = std::make_shared<diffusion::DiffusionTrainOptions>();
+    auto f    = std::make_shared<TrainDiffusionFlags>();
+    auto o    = std::make_shared<diffusion::DiffusionTrainOptions>();
+    auto dist = std::make_shared<DistributedFlags>();
     app.add_option("--data", f->data, "Dataset folder (HumanML3D layout) with train/val splits and texts/")
         ->required();
     app.add_option("--model", f->model,
@@ -47,7 +49,8 @@ RunFn setup_train_diffusion(CLI::App& app) {
     app.add_option("--threads", f->threads, "Threads (default: all cores)")->check(CLI::Range(1, 256));
     app.add_flag("--restart", o->restart, "Ignore an existing checkpoint in --model and start over");
     app.add_flag("--no-progress", o->quiet, "No progress bar");
-    return [f, o]() {
+    dist->add_to(app);
+    return [f, o, dist]() {
         diffusion::DiffusionConfig c =
             f->paper ? diffusion::DiffusionConfig::paper() : diffusion::DiffusionConfig{};
         if (!f->config_file.empty())
@@ -69,13 +72,17 @@ RunFn setup_train_diffusion(CLI::App& app) {
         o->data_dir  = f->data;
         o->model_dir = f->model;
         o->config    = c;
-        auto s       = diffusion::train_diffusion(*o);
+        if (dist->launches()) return train::run_local_ranks(dist->nproc, "train-diffusion");
+        o->ranks          = dist->ranks();
+        o->dist_timeout_s = dist->timeout_s;
+        auto s            = diffusion::train_diffusion(*o);
+        if (s.rank != 0) return 0;
         std::fprintf(
             stderr,
             "train-diffusion: %d steps (resumed from %d) in %.0f s; train loss %.4f, val loss %.4f; %d "
-            "train samples, %d val samples, %d words, %lld parameters; model %s/diffusion.pfb\n",
+            "train samples, %d val samples, %d words, %lld parameters%s; model %s/diffusion.pfb\n",
             s.steps, s.resumed_from, s.seconds, s.train_loss, s.val_loss, s.n_train_samples, s.n_val_samples,
-            s.vocabulary_size, s.n_parameters, o->model_dir.string().c_str());
+            s.vocabulary_size, s.n_parameters, distributed_summary(s).c_str(), o->model_dir.string().c_str());
         return 0;
     };
 }

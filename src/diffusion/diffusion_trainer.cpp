@@ -26,6 +26,7 @@
 #include "text/builtin_text_encoder.h"
 #include "text/word_vectors.h"
 #include "text/word_vocabulary.h"
+#include "train/distributed.h"
 
 namespace phasefusion::diffusion {
 namespace fs = std::filesystem;
@@ -47,12 +48,21 @@ struct Losses {
     torch::Tensor total, latent, motion, timing;
 };
 
+// A data-parallel rank's slice of a global batch: the normalisers of the global batch, so that the
+// ranks' losses (and gradients) add up to the global ones.
+struct GlobalBatch {
+    int64_t batch        = 0;  // rows of the global batch
+    int64_t motion_rows  = 0;  // rows of this slice inside the global batch's first motion_rows
+    double motion_frames = 0;  // real frames of the global batch's motion rows
+};
+
 class Step {
   public:
     Step(DiffusionModel& m, const phase::PhaseCodec& codec, const NoiseSchedule& schedule)
         : m_(m), codec_(codec), schedule_(schedule) {}
 
-    Losses losses(const DiffusionData& data, const StepBatch& b) const {
+    // `global`: this batch is a rank's slice (the normalisers and motion rows come from there).
+    Losses losses(const DiffusionData& data, const StepBatch& b, const GlobalBatch* global = nullptr) const {
         auto idx    = torch::tensor(std::vector<int64_t>(b.samples.begin(), b.samples.end()), torch::kLong);
         auto x0     = data.x0().index_select(0, idx);            // [B, 3, M] (a, p, o)
         auto z0     = m_.stats.normalize(to_cartesian(x0));      // [B, 3, M]
@@ -61,19 +71,22 @@ class Step {
         Condition c = {text, data.poses().index_select(0, idx), b.keep_text, b.keep_pose};
         auto pred   = m_.net->denoiser->forward(x_n, b.n, c);  // X^0_hat, normalised Z
         Losses l;
-        l.latent = (pred - z0).pow(2).mean();
+        l.latent = global ? (pred - z0).pow(2).sum() / static_cast<double>(global->batch * z0[0].numel())
+                          : (pred - z0).pow(2).mean();
         l.total  = l.latent;
         if (m_.config.timing_head) {
             // Always from the caption (never the dropped text): timing is asked of every prompt.
             auto target = timing_to_logits(data.timing().index_select(0, idx));  // [B, 3]
-            l.timing    = (m_.net->timing_logits(text) - target).pow(2).mean();
+            auto d2     = (m_.net->timing_logits(text) - target).pow(2);
+            l.timing    = global ? d2.sum() / static_cast<double>(global->batch * target.size(1)) : d2.mean();
             l.total     = l.total + m_.config.lambda_timing * l.timing;
         }
-        if (m_.config.lambda_motion > 0) {
+        if (m_.config.lambda_motion > 0 && (!global || global->motion_rows > 0)) {
             // The motion term decodes both latents over the whole window with the frozen decoder
             // (k and periodic of the sample's segment), so errors count as much as they move joints.
             const int64_t R =
-                m_.config.motion_rows > 0
+                global ? global->motion_rows
+                : m_.config.motion_rows > 0
                     ? std::min<int64_t>(m_.config.motion_rows, static_cast<int64_t>(b.samples.size()))
                     : static_cast<int64_t>(b.samples.size());
             std::vector<std::pair<int, int>> items;
@@ -86,9 +99,10 @@ class Step {
             }
             auto motion =
                 codec_.decode(from_cartesian(m_.stats.denormalize(pred.slice(0, 0, R))), pb.k, pb.periodic);
-            auto mask = pb.mask.unsqueeze(-1);
-            l.motion  = ((motion - target).pow(2) * mask).sum() / (mask.sum() * motion.size(-1) + 1e-8);
-            l.total   = l.total + m_.config.lambda_motion * l.motion;
+            auto mask   = pb.mask.unsqueeze(-1);
+            auto frames = global ? torch::scalar_tensor(global->motion_frames, torch::kFloat) : mask.sum();
+            l.motion    = ((motion - target).pow(2) * mask).sum() / (frames * motion.size(-1) + 1e-8);
+            l.total     = l.total + m_.config.lambda_motion * l.motion;
         }
         return l;
     }
@@ -124,14 +138,37 @@ StepBatch draw_batch(const DiffusionData& data, const DiffusionConfig& c, int ba
     return b;
 }
 
+// Rows [begin, end) of a drawn batch: a data-parallel rank's slice, with the normalisers of the whole.
+std::pair<StepBatch, GlobalBatch> slice_batch(const StepBatch& b, const DiffusionData& data,
+                                              const DiffusionConfig& c, int begin, int end) {
+    StepBatch s;
+    s.samples.assign(b.samples.begin() + begin, b.samples.begin() + end);
+    s.captions.assign(b.captions.begin() + begin, b.captions.begin() + end);
+    s.n         = b.n.slice(0, begin, end);
+    s.keep_text = b.keep_text.slice(0, begin, end);
+    s.keep_pose = b.keep_pose.slice(0, begin, end);
+    s.noise     = b.noise.slice(0, begin, end);
+    GlobalBatch g;
+    const int B   = static_cast<int>(b.samples.size());
+    g.batch       = B;
+    const int R   = c.motion_rows > 0 ? std::min(c.motion_rows, B) : B;
+    g.motion_rows = std::max(0, std::min(end, R) - begin);
+    for (int i = 0; i < R; ++i)
+        g.motion_frames += data.windows().windows()[data.items()[b.samples[i]].first].length;
+    return {std::move(s), g};
+}
+
 // Validation: a fixed set of (sample, step, noise) drawn once, every sample in order, no drops,
 // eval mode; the same for every call so the curve compares like with like.
-double validate(DiffusionModel& m, const Step& step, const DiffusionData& val, const DiffusionConfig& c) {
+// With a group, rank r computes the batches j with j % world_size == r and the sums are added up.
+double validate(DiffusionModel& m, const Step& step, const DiffusionData& val, const DiffusionConfig& c,
+                train::DistributedGroup* group = nullptr) {
     torch::NoGradGuard no_grad;
     m.net->eval();
     double total = 0;
     int n        = 0;
     for (int i = 0; i < val.size(); i += c.batch_size) {
+        if (group && (i / c.batch_size) % group->world_size() != group->rank()) continue;
         const int B = std::min(c.batch_size, val.size() - i);
         StepBatch b = draw_batch(val, c, B, 777000 + static_cast<uint64_t>(i), false);
         b.samples.clear();
@@ -142,6 +179,11 @@ double validate(DiffusionModel& m, const Step& step, const DiffusionData& val, c
         }
         total += step.losses(val, b).total.item<double>() * B;
         n += B;
+    }
+    if (group) {
+        auto sums = group->allreduce_sum({total, static_cast<double>(n)});
+        total     = sums[0];
+        n         = static_cast<int>(sums[1]);
     }
     m.net->train();
     return total / n;
@@ -204,13 +246,28 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
     const DiffusionConfig& c = o.config;
     c.validate();
     torch::set_num_threads(c.threads > 0 ? c.threads : runtime_threads());
+    // Joined first, so that a rank that cannot reach the others fails before loading anything.
+    std::unique_ptr<train::DistributedGroup> group =
+        train::DistributedGroup::join_if_parallel(o.ranks, o.dist_timeout_s, "train-diffusion");
+    const int rank = group ? group->rank() : 0, world_size = group ? group->world_size() : 1;
+    const bool is_main = rank == 0;
+    PF_EXPECT_INPUT(c.batch_size >= world_size, (Where{"", 0, "batch_size"}),
+                    "the global batch ({}) must be at least the number of ranks ({})", c.batch_size,
+                    world_size);
+    if (group && c.dropout > 0)
+        log::warn("train-diffusion",
+                  "dropout draws its masks per rank: {} ranks follow one process's trajectory only in "
+                  "distribution, not to floating-point tolerance (set dropout to 0 for that)",
+                  world_size);
     data::DatasetDir dir(o.data_dir);
     const fs::path pae_path = o.model_dir / phase::kPAEModelFile;
     PF_EXPECT_INPUT(
         fs::exists(pae_path), (Where{pae_path.string(), 0, ""}),
         "no PAE in the model folder; run 'phasefusion train-pae --out {}' or copy a pae.pfb there",
         o.model_dir.string());
-    remove_stale_temporaries(o.model_dir, {kDiffusionModelFile, kDiffusionCheckpointFile, kDiffusionLogFile});
+    if (is_main)
+        remove_stale_temporaries(o.model_dir,
+                                 {kDiffusionModelFile, kDiffusionCheckpointFile, kDiffusionLogFile});
     phase::PhaseCodec codec = phase::PhaseCodec::load(pae_path);
     const int M = codec.n_phases(), D = codec.feature_dim();
 
@@ -248,6 +305,8 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
     summary.n_train_samples = train.size();
     summary.n_val_samples   = val.size();
     summary.vocabulary_size = vocabulary.size();
+    summary.world_size      = world_size;
+    summary.rank            = rank;
     for (const auto& p : params) summary.n_parameters += p.numel();
     int step                  = 0;
     double elapsed_before     = 0;
@@ -269,6 +328,17 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
         log_lines            = t.value("log", json::array());
         summary.resumed_from = step;
         log::info("train-diffusion", "resuming from step {} ({:.0f} s trained)", step, elapsed_before);
+    }
+    if (group) {
+        // Every rank must resume from the same checkpoint (one model folder, shared or copied), and
+        // starts from rank 0's weights whatever it initialised or read.
+        const double sum = group->allreduce_sum({static_cast<double>(step)})[0];
+        PF_EXPECT_INPUT(sum == static_cast<double>(step) * world_size, (Where{checkpoint.string(), 0, ""}),
+                        "rank {} resumes from step {} but the ranks' steps add up to {}: every rank needs "
+                        "the same --model folder (shared, or a copy of rank 0's checkpoint)",
+                        rank, step, sum);
+        group->broadcast_from_main(params);
+        group->watch(params);  // buckets start their all-reduce during backward
     }
 
     const json provenance = {{"data", fs::absolute(o.data_dir).string()},
@@ -294,28 +364,50 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
         return elapsed_before +
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
-    ProgressBar bar("train-diffusion", c.steps, "it", o.quiet);
+    ProgressBar bar("train-diffusion", c.steps, "it", o.quiet || !is_main);
     bar.resume_at(step);
     double ema = 0, ema_latent = 0, ema_motion = 0, ema_timing = 0;
     m.net->train();
     while (step < c.steps) {
-        if (c.time_budget_s > 0 && now_s() >= c.time_budget_s) break;
-        throw_if_cancelled();
+        const bool over_budget = c.time_budget_s > 0 && now_s() >= c.time_budget_s;
+        if (!group) {
+            if (over_budget) break;
+            throw_if_cancelled();
+        }
         const uint64_t seed = step_seed(c.seed, step);
         torch::manual_seed(seed);  // dropout
+        // Every rank draws the whole global batch (indices, steps, drops, noise: cheap) and computes
+        // its slice, so what a sample gets does not depend on the number of ranks.
         StepBatch b = draw_batch(train, c, c.batch_size, seed, true);
+        GlobalBatch global;
+        if (group) {
+            const train::BatchSlice s = train::batch_slice(c.batch_size, rank, world_size);
+            std::tie(b, global)       = slice_batch(b, train, c, s.begin, s.end);
+        }
         for (auto& g : optimizer.param_groups())
             static_cast<torch::optim::AdamWOptions&>(g.options()).lr(learning_rate(c, step));
         optimizer.zero_grad();
-        Losses l = step_fn.losses(train, b);
+        Losses l = step_fn.losses(train, b, group ? &global : nullptr);
         l.total.backward();
+        double loss = l.total.item<double>();
+        double lat = l.latent.item<double>(), mot = l.motion.defined() ? l.motion.item<double>() : 0.0;
+        double tim = l.timing.defined() ? l.timing.item<double>() : 0.0;
+        if (group) {
+            // The stop decisions travel with the gradients, so every rank stops at the same step.
+            std::vector<double> sums = {
+                loss, lat, mot, tim, over_budget ? 1.0 : 0.0, cancel_requested() ? 1.0 : 0.0};
+            group->allreduce_gradients(params, sums);
+            loss = sums[0], lat = sums[1], mot = sums[2], tim = sums[3];
+            if (sums[5] > 0)
+                throw Error(ErrorKind::Cancelled, Where{},
+                            fmt::format("interrupted (rank {} of {}); the last checkpoint is kept", rank,
+                                        world_size));
+            if (sums[4] > 0) break;
+        }
         torch::nn::utils::clip_grad_norm_(params, 1.0);
         optimizer.step();
         ++step;
-        const double loss = l.total.item<double>();
         PF_CHECK(std::isfinite(loss), "training diverged at step {} (loss {})", step, loss);
-        const double lat = l.latent.item<double>(), mot = l.motion.defined() ? l.motion.item<double>() : 0.0;
-        const double tim = l.timing.defined() ? l.timing.item<double>() : 0.0;
         const bool first = step == summary.resumed_from + 1;
         ema              = first ? loss : 0.98 * ema + 0.02 * loss;
         ema_latent       = first ? lat : 0.98 * ema_latent + 0.02 * lat;
@@ -324,7 +416,7 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
         bar.advance(1, fmt::format("loss {:.4f} (latent {:.4f}, motion {:.4f}, timing {:.4f})", ema,
                                    ema_latent, ema_motion, ema_timing));
         if (step % c.validate_every == 0 || step == c.steps) {
-            double v = validate(m, step_fn, val, c);
+            double v = validate(m, step_fn, val, c, group.get());
             log_lines.push_back({{"step", step},
                                  {"seconds", now_s()},
                                  {"train_loss", ema},
@@ -334,15 +426,21 @@ DiffusionTrainSummary train_diffusion(const DiffusionTrainOptions& o) {
                                  {"val_loss", v},
                                  {"lr", learning_rate(c, step)}});
             summary.val_loss = v;
-            write_jsonl_atomic(o.model_dir / kDiffusionLogFile, log_lines);
+            if (is_main) write_jsonl_atomic(o.model_dir / kDiffusionLogFile, log_lines);
         }
-        if (step % c.checkpoint_every == 0) save(checkpoint, now_s(), true, -1);
+        if (step % c.checkpoint_every == 0 && is_main) save(checkpoint, now_s(), true, -1);
     }
     bar.finish();
-    summary.val_loss   = validate(m, step_fn, val, c);
+    summary.val_loss   = validate(m, step_fn, val, c, group.get());
     summary.steps      = step;
     summary.seconds    = now_s();
     summary.train_loss = ema;
+    if (group) {
+        summary.allreduce_buckets        = static_cast<int>(group->stats().n_buckets);
+        summary.allreduce_bytes_per_step = group->stats().bytes_per_call;
+        summary.allreduce_seconds        = group->stats().seconds;
+    }
+    if (!is_main) return summary;
     save(checkpoint, summary.seconds, true, -1);
     m.net->eval();
     save(o.model_dir / kDiffusionModelFile, summary.seconds, false, summary.val_loss);

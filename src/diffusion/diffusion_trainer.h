@@ -1,10 +1,12 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "diffusion/clip_source.h"
 #include "diffusion/diffusion_config.h"
+#include "train/rank_launcher.h"
 
 namespace phasefusion::diffusion {
 
@@ -19,6 +21,11 @@ struct DiffusionTrainOptions {
     std::string train_split = "train", val_split = "val";
     bool restart = false;  // ignore an existing checkpoint
     bool quiet   = false;
+    // Data parallel (docs/distributed-training.md): this process is one of ranks->world_size ranks;
+    // config.batch_size is the global batch, of which each rank computes a fixed contiguous slice.
+    // Only rank 0 writes files and shows progress. Unset: one process.
+    std::optional<train::RankEnvironment> ranks;
+    double dist_timeout_s = 60;  // every collective (and the rendezvous) fails after this long
 };
 
 struct DiffusionTrainSummary {
@@ -26,6 +33,10 @@ struct DiffusionTrainSummary {
     double seconds = 0, train_loss = 0, val_loss = 0;
     int n_train_samples = 0, n_val_samples = 0, vocabulary_size = 0;
     long long n_parameters = 0;
+    // Data parallel: the ranks, and this rank's gradient all-reduce (bytes it sends per step, seconds
+    // spent in it over the run, buckets per step).
+    int world_size = 1, rank = 0, allreduce_buckets = 0;
+    double allreduce_bytes_per_step = 0, allreduce_seconds = 0;
 };
 
 // Trains (or resumes) and writes diffusion.pfb. Deterministic: batches, steps, noise, condition

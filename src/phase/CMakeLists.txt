@@ -26,6 +26,7 @@ if(PF_WITH_TORCH)
         phase_codec.cpp
         torch_hml.cpp)
     target_link_libraries(pf_phase PUBLIC pf_phase_signal pf_data)
+    target_link_libraries(pf_phase PUBLIC pf_train)  # data-parallel training (src/train)
     pf_use_torch(pf_phase)
     pf_set_warnings(pf_phase)
 endif()

@@ -22,6 +22,7 @@
 #include "phase/pae_model.h"
 #include "phase/pae_model_file.h"
 #include "phase/torch_hml.h"
+#include "train/distributed.h"
 
 namespace phasefusion::phase {
 namespace fs = std::filesystem;
@@ -38,11 +39,14 @@ struct Losses {
 };
 
 // Eq. 4 on real frames only: feature MSE + lambda_local * root-relative joints + lambda_global * FK.
+// `frames` normalises the sums (default: the batch's real frames); a data-parallel rank passes the
+// global batch's count, so that the ranks' losses, and so their gradients, add up to the global one.
 Losses compute_losses(const torch::Tensor& pred_norm, const PAEBatch& b, const torch::Tensor& mean,
-                      const torch::Tensor& std, const PAEConfig& c, const motion::HmlLayout& layout) {
+                      const torch::Tensor& std, const PAEConfig& c, const motion::HmlLayout& layout,
+                      const torch::Tensor& frames = {}) {
     Losses l;
     auto m       = b.mask.unsqueeze(-1);  // [B, T, 1]
-    auto n       = m.sum() + 1e-8;
+    auto n       = (frames.defined() ? frames : m.sum()) + 1e-8;
     l.feature    = ((pred_norm - b.features).pow(2) * m).sum() / (n * pred_norm.size(-1));
     l.total      = l.feature;
     auto pred    = pred_norm * std + mean;
@@ -80,13 +84,32 @@ double cosine_lr(const PAEConfig& c, int step) {
     return cosine_decay(c.lr_max, c.lr_min, step, c.steps);
 }
 
+// Rows [begin, end) of a batch (a data-parallel rank's slice), padded as the whole batch is.
+PAEBatch slice_batch(const PAEBatch& b, int begin, int end) {
+    PAEBatch s;
+    s.features      = b.features.slice(0, begin, end);
+    s.raw_features  = b.raw_features.slice(0, begin, end);
+    s.mask          = b.mask.slice(0, begin, end);
+    s.encoder_input = b.encoder_input.slice(0, begin, end);
+    s.k             = b.k.slice(0, begin, end);
+    s.periodic      = b.periodic.slice(0, begin, end);
+    s.lengths.assign(b.lengths.begin() + begin, b.lengths.begin() + end);
+    s.ts.assign(b.ts.begin() + begin, b.ts.begin() + end);
+    s.te.assign(b.te.begin() + begin, b.te.begin() + end);
+    return s;
+}
+
+// With a group, rank r computes the validation batches j with j % world_size == r and the sums are
+// added up over the ranks; the batches are the same as one process's.
 double validate(MotionAutoencoderImpl& model, const PAEData& val, const torch::Tensor& mean,
-                const torch::Tensor& std, const PAEConfig& c, const motion::HmlLayout& layout) {
+                const torch::Tensor& std, const PAEConfig& c, const motion::HmlLayout& layout,
+                train::DistributedGroup* group = nullptr) {
     torch::NoGradGuard no_grad;
     model.eval();
     double total = 0;
     int n        = 0;
     for (size_t i = 0; i < val.windows().size(); i += c.batch_size) {
+        if (group && static_cast<int>(i / c.batch_size) % group->world_size() != group->rank()) continue;
         std::vector<std::pair<int, int>> items;
         for (size_t k = i; k < std::min(val.windows().size(), i + c.batch_size); ++k)
             items.emplace_back(static_cast<int>(k), 0);
@@ -94,6 +117,11 @@ double validate(MotionAutoencoderImpl& model, const PAEData& val, const torch::T
         auto l = compute_losses(model.reconstruct(b), b, mean, std, c, layout);
         total += l.total.item<double>() * static_cast<double>(items.size());
         n += static_cast<int>(items.size());
+    }
+    if (group) {
+        auto sums = group->allreduce_sum({total, static_cast<double>(n)});
+        total     = sums[0];
+        n         = static_cast<int>(sums[1]);
     }
     model.train();
     return total / n;
@@ -105,10 +133,23 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
     const PAEConfig& c = o.config;
     c.validate();
     torch::set_num_threads(c.threads > 0 ? c.threads : runtime_threads());
+    // Joined first, so that a rank that cannot reach the others fails before loading anything.
+    std::unique_ptr<train::DistributedGroup> group =
+        train::DistributedGroup::join_if_parallel(o.ranks, o.dist_timeout_s, "train-pae");
+    const int rank = group ? group->rank() : 0, world_size = group ? group->world_size() : 1;
+    const bool is_main = rank == 0;
+    PF_EXPECT_INPUT(c.batch_size >= world_size, (Where{"", 0, "batch_size"}),
+                    "the global batch ({}) must be at least the number of ranks ({})", c.batch_size,
+                    world_size);
+    if (group && c.encoder_dropout > 0)
+        log::warn("train-pae",
+                  "encoder_dropout {} draws its masks per rank: {} ranks follow one process's trajectory "
+                  "only in distribution, not to floating-point tolerance",
+                  c.encoder_dropout, world_size);
     data::DatasetDir dir(o.data_dir);
     Stats stats = read_stats(dir);
     fs::create_directories(o.model_dir);
-    remove_stale_temporaries(o.model_dir, {kModelFile, kCheckpointFile, kLogFile});
+    if (is_main) remove_stale_temporaries(o.model_dir, {kModelFile, kCheckpointFile, kLogFile});
     const int D = static_cast<int>(stats.mean.size());
     motion::HmlLayout layout((D - 8) / 12 + 1);
     PF_EXPECT_INPUT(layout.dim == D, (Where{o.data_dir.string(), 0, "Mean.npy"}),
@@ -129,6 +170,8 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
     PAETrainSummary summary;
     summary.n_train_windows = static_cast<int>(train.windows().size());
     summary.n_val_windows   = static_cast<int>(val.windows().size());
+    summary.world_size      = world_size;
+    summary.rank            = rank;
     int step                = 0;
     double elapsed_before   = 0;
     json log_lines          = json::array();
@@ -154,6 +197,16 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
         summary.resumed_from = step;
         log::info("train-pae", "resuming from step {} ({:.0f} s trained)", step, elapsed_before);
     }
+    if (group) {
+        // Every rank must resume from the same checkpoint (one model folder, shared or copied), and
+        // starts from rank 0's weights whatever it initialised or read.
+        const double sum = group->allreduce_sum({static_cast<double>(step)})[0];
+        PF_EXPECT_INPUT(sum == static_cast<double>(step) * world_size, (Where{checkpoint.string(), 0, ""}),
+                        "rank {} resumes from step {} but the ranks' steps add up to {}: every rank needs "
+                        "the same --out folder (shared, or a copy of rank 0's checkpoint)",
+                        rank, step, sum);
+        group->broadcast_from_main(model->parameters());
+    }
 
     auto save_checkpoint = [&](double seconds) {
         auto opt = adam_moments<torch::optim::AdamParamState>(optimizer, model->parameters());
@@ -169,45 +222,74 @@ PAETrainSummary train_pae(const PAETrainOptions& o) {
         return elapsed_before +
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
-    ProgressBar bar("train-pae", c.steps, "it", o.quiet);
+    ProgressBar bar("train-pae", c.steps, "it", o.quiet || !is_main);
     bar.resume_at(step);
     double ema = 0;
     model->train();
+    const auto params = model->parameters();
+    if (group) group->watch(params);  // buckets start their all-reduce during backward
     while (step < c.steps) {
-        if (c.time_budget_s > 0 && now_s() >= c.time_budget_s) break;
-        throw_if_cancelled();
+        const bool over_budget = c.time_budget_s > 0 && now_s() >= c.time_budget_s;
+        if (!group) {
+            if (over_budget) break;
+            throw_if_cancelled();
+        }
         const uint64_t seed = step_seed(c.seed, step);
         torch::manual_seed(seed);  // dropout masks come from torch's generator
         std::mt19937_64 rng(seed);
+        // Every rank draws the whole global batch (cheap) and computes its slice of it.
         PAEBatch batch = train.sample_batch(c.batch_size, rng);
+        torch::Tensor frames;  // the global batch's real frames, the loss's normaliser
+        if (group) {
+            frames                    = batch.mask.sum();
+            const train::BatchSlice s = train::batch_slice(c.batch_size, rank, world_size);
+            batch                     = slice_batch(batch, s.begin, s.end);
+        }
         for (auto& g : optimizer.param_groups())
             static_cast<torch::optim::AdamOptions&>(g.options()).lr(cosine_lr(c, step));
         optimizer.zero_grad();
-        Losses l = compute_losses(model->reconstruct(batch), batch, mean, std, c, layout);
+        Losses l = compute_losses(model->reconstruct(batch), batch, mean, std, c, layout, frames);
         l.total.backward();
+        double loss = l.total.item<double>();
+        if (group) {
+            // The stop decisions travel with the gradients, so every rank stops at the same step.
+            std::vector<double> sums = {loss, over_budget ? 1.0 : 0.0, cancel_requested() ? 1.0 : 0.0};
+            group->allreduce_gradients(params, sums);
+            loss = sums[0];
+            if (sums[2] > 0)
+                throw Error(ErrorKind::Cancelled, Where{},
+                            fmt::format("interrupted (rank {} of {}); the last checkpoint is kept", rank,
+                                        world_size));
+            if (sums[1] > 0) break;
+        }
         optimizer.step();
         ++step;
-        double loss = l.total.item<double>();
         PF_CHECK(std::isfinite(loss), "training diverged at step {} (loss {})", step, loss);
         ema = step == summary.resumed_from + 1 ? loss : 0.98 * ema + 0.02 * loss;
         bar.advance(1, fmt::format("loss {:.4f}", ema));
         if (step % c.validate_every == 0 || step == c.steps) {
-            double v = validate(*model, val, mean, std, c, layout);
+            double v = validate(*model, val, mean, std, c, layout, group.get());
             log_lines.push_back({{"step", step},
                                  {"seconds", now_s()},
                                  {"train_loss", ema},
                                  {"val_loss", v},
                                  {"lr", cosine_lr(c, step)}});
             summary.val_loss = v;
-            write_jsonl_atomic(o.model_dir / kLogFile, log_lines);
+            if (is_main) write_jsonl_atomic(o.model_dir / kLogFile, log_lines);
         }
-        if (step % c.checkpoint_every == 0) save_checkpoint(now_s());
+        if (step % c.checkpoint_every == 0 && is_main) save_checkpoint(now_s());
     }
     bar.finish();
-    summary.val_loss   = validate(*model, val, mean, std, c, layout);
+    summary.val_loss   = validate(*model, val, mean, std, c, layout, group.get());
     summary.steps      = step;
     summary.seconds    = now_s();
     summary.train_loss = ema;
+    if (group) {
+        summary.allreduce_buckets        = static_cast<int>(group->stats().n_buckets);
+        summary.allreduce_bytes_per_step = group->stats().bytes_per_call;
+        summary.allreduce_seconds        = group->stats().seconds;
+    }
+    if (!is_main) return summary;
     save_checkpoint(summary.seconds);
     write_pae_model(o.model_dir / kModelFile, *model, c, stats.mean, stats.std,
                     json{{"step", step},

@@ -1,11 +1,13 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "phase/pae_config.h"
+#include "train/rank_launcher.h"
 
 namespace phasefusion::phase {
 
@@ -18,12 +20,21 @@ struct PAETrainOptions {
     std::string train_split = "train", val_split = "val";
     bool restart = false;  // ignore an existing checkpoint
     bool quiet   = false;
+    // Data parallel (docs/distributed-training.md): this process is one of ranks->world_size ranks;
+    // config.batch_size is the global batch, of which each rank computes a fixed contiguous slice.
+    // Only rank 0 writes files and shows progress. Unset: one process.
+    std::optional<train::RankEnvironment> ranks;
+    double dist_timeout_s = 60;  // every collective (and the rendezvous) fails after this long
 };
 
 struct PAETrainSummary {
     int steps = 0, resumed_from = 0;
     double seconds = 0, train_loss = 0, val_loss = 0;
     int n_train_windows = 0, n_val_windows = 0;
+    // Data parallel: the ranks, and this rank's gradient all-reduce (bytes it sends per step, seconds
+    // spent in it over the run, buckets per step).
+    int world_size = 1, rank = 0, allreduce_buckets = 0;
+    double allreduce_bytes_per_step = 0, allreduce_seconds = 0;
 };
 
 // Trains (or resumes) and writes pae.pfb. Deterministic: batches come from an RNG seeded by

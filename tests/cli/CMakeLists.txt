@@ -22,6 +22,10 @@ if(PF_WITH_TORCH)
     target_sources(test_cli PRIVATE evaluate_test.cpp)
     target_link_libraries(test_cli PRIVATE pf_data pf_eval_motion)
 endif()
+# Data-parallel train-pae and train-diffusion (2 ranks over loopback, issue 21).
+if(PF_WITH_TORCH)
+    target_sources(test_cli PRIVATE train_distributed_test.cpp)
+endif()
 # scripts/convert_guo_evaluator.py against GuoEvaluator::load, on tests/fixtures/guo_evaluator_reference.py.
 # Its own executable: the only torch TU here, so test_cli stays free of libtorch and its PCH.
 if(PF_WITH_TORCH)
