@@ -3,6 +3,7 @@
 #include <csignal>
 #include <cstdio>
 #include <map>
+#include <string_view>
 
 #include "command.h"
 #include "core/cancel.h"
@@ -30,8 +31,22 @@ int report(const phasefusion::Error& e) {
 
 }  // namespace
 
+// Whether the command runs on the torch-free runtime (src/infer), where libtorch's OpenMP settings,
+// and the re-exec that applies them, are not needed (issue 19: no re-exec on the generation path).
+static bool torch_free_command(int argc, char** argv) {
+#ifndef PF_HAVE_TORCH
+    (void)argc;
+    (void)argv;
+    return true;
+#else
+    for (int i = 1; i < argc; ++i)
+        if (argv[i][0] != '-') return std::string_view(argv[i]) == "generate";
+    return false;
+#endif
+}
+
 int main(int argc, char** argv) {
-    phasefusion::ensure_runtime_environment(argc, argv);
+    if (!torch_free_command(argc, argv)) phasefusion::ensure_runtime_environment(argc, argv);
 
     CLI::App app{"PhaseFusion: text to human motion of any length (periodic phase autoencoder + diffusion)",
                  "phasefusion"};

@@ -25,7 +25,7 @@ if(PF_WITH_TORCH)
         noise_schedule.cpp
         phase_latent.cpp
         samplers.cpp)
-    target_link_libraries(pf_diffusion PUBLIC pf_diffusion_config pf_text_builtin pf_clip pf_phase)
+    target_link_libraries(pf_diffusion PUBLIC pf_diffusion_config pf_text_builtin pf_clip pf_phase pf_random)
     pf_use_torch(pf_diffusion)
     pf_set_warnings(pf_diffusion)
 endif()

@@ -1,11 +1,11 @@
 #include "diffusion/samplers.h"
 
-#include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
 #include <cmath>
 
 #include "core/error.h"
+#include "infer/normal_rng.h"
 
 namespace phasefusion::diffusion {
 
@@ -44,14 +44,19 @@ torch::Tensor sample(const NoiseSchedule& schedule, const X0Predictor& predict, 
                      const std::vector<int64_t>& shape, const SamplerOptions& o) {
     PF_CHECK(!shape.empty() && shape[0] == cond.batch(), "one condition row per sample");
     torch::NoGradGuard no_grad;
-    auto gen         = at::detail::createCPUGenerator(o.seed);
-    auto opts        = torch::TensorOptions().dtype(torch::kFloat);
-    auto x           = at::randn(shape, gen, opts);  // X^N
+    // The torch-free runtime's generator (infer/normal_rng.h), not at::randn: one seed, one motion.
+    infer::NormalRng rng(o.seed);
+    auto randn = [&] {
+        auto t = torch::empty(shape, torch::kFloat);
+        rng.fill(t.data_ptr<float>(), static_cast<size_t>(t.numel()));
+        return t;
+    };
+    auto x           = randn();  // X^N
     auto step_tensor = [&](int n) { return torch::full({shape[0]}, n, torch::kLong); };
     if (o.kind == SamplerKind::DDPM) {
         for (int n = schedule.n_steps() - 1; n >= 0; --n) {
             auto x0    = guided_x0(predict, x, step_tensor(n), cond, o.guidance);
-            auto noise = at::randn(shape, gen, opts);
+            auto noise = randn();
             x          = ddpm_step(schedule, x, x0, n, noise);
             if (o.on_step) o.on_step();
         }
@@ -62,7 +67,7 @@ torch::Tensor sample(const NoiseSchedule& schedule, const X0Predictor& predict, 
         const int n = steps[i], n_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
         auto x0 = guided_x0(predict, x, step_tensor(n), cond, o.guidance);
         // Drawn every step, used or not (eta = 0), so eta changes values, not the stream.
-        auto noise = at::randn(shape, gen, opts);
+        auto noise = randn();
         x          = ddim_step(schedule, x, x0, n, n_prev, o.eta, noise);
         if (o.on_step) o.on_step();
     }

@@ -13,8 +13,9 @@ namespace phasefusion::diffusion {
 
 // The reverse process with an X^0-predicting network (Ramesh et al. 2022; MDM), as
 // improved-diffusion samples it: no clipping of X^0, DDPM with the "fixed small" variance.
-// Every sampler draws X^N and all later noise from one CPU generator seeded with `seed`, in a
-// fixed order, so the same seed, threads and build give the same bytes.
+// Every sampler draws X^N and all later noise from one infer::NormalRng seeded with `seed`, in a
+// fixed order, so the same seed, threads and build give the same bytes, and the torch-free sampler
+// (infer/phase_sampler.h) draws the same noise.
 
 enum class SamplerKind { DDPM, DDIM };
 

@@ -213,8 +213,11 @@ PackSummary pack_model(const PackOptions& o) {
 }
 
 ModelInfo read_model_info(const fs::path& file) {
-    io::BundleReader r = io::BundleReader::open(file);
-    const json doc     = parse_doc(r);
+    return read_model_info(io::BundleReader::open(file), file, sha256_file(file));
+}
+
+ModelInfo read_model_info(const io::BundleReader& r, const fs::path& file, std::string digest) {
+    const json doc = parse_doc(r);
     PF_EXPECT_INPUT(doc.value("kind", "") == kModelKind, (Where{file.string(), 0, "kind"}),
                     "not a PhaseFusion model file (kind '{}')", doc.value("kind", ""));
     PF_EXPECT_INPUT(doc.contains("format_version") && doc["format_version"].is_number_integer(),
@@ -244,7 +247,7 @@ ModelInfo read_model_info(const fs::path& file) {
         }
     }
     m.file_bytes = static_cast<size_t>(fs::file_size(file));
-    m.digest     = sha256_file(file);
+    m.digest     = std::move(digest);
     return m;
 }
 

@@ -5,6 +5,10 @@
 #include <string>
 #include <vector>
 
+namespace phasefusion::io {
+class BundleReader;
+}
+
 namespace phasefusion::model {
 
 // The model file: everything text-to-motion generation reads, in one bundle (io/bundle_file.h):
@@ -59,6 +63,10 @@ struct ModelInfo {
 
 // BadInput naming the file and field for another kind of file or another format version.
 ModelInfo read_model_info(const std::filesystem::path& file);
+// The same from a bundle already in memory (generation reads the file once); `digest` is the
+// SHA-256 of its bytes, which the reader does not keep.
+ModelInfo read_model_info(const io::BundleReader& bundle, const std::filesystem::path& file,
+                          std::string digest);
 // Whether the file is a bundle of kind phasefusion-model (false for anything else, never throws).
 bool is_model_file(const std::filesystem::path& file);
 

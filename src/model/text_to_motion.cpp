@@ -1,39 +1,26 @@
 #include "model/text_to_motion.h"
 
 #include <fmt/format.h>
-#include <torch/torch.h>
 
 #include <algorithm>
 #include <cmath>
-#include <nlohmann/json.hpp>
-#include <optional>
 
 #include "compose/frame_clock.h"
 #include "compose/phase_mix.h"
 #include "compose/root_motion.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/runtime.h"
 #include "core/sha256.h"
-#include "diffusion/diffusion_model.h"
 #include "io/bundle_file.h"
-#include "model/motion_generator.h"
+#include "model/infer_backend.h"
+#include "model/text_to_motion_impl.h"
 #include "motion/hml_recover.h"
 #include "motion/hml_skeleton.h"
-#include "phase/pae_model_file.h"
-#include "phase/phase_codec.h"
 #include "text/word_vocabulary.h"
 
 namespace phasefusion::model {
 namespace fs = std::filesystem;
-using nlohmann::json;
-
-struct TextToMotion::Impl {
-    ModelInfo info;
-    std::optional<MotionGenerator> gen;  // the pipeline; set once loaded
-    text::WordVocabulary vocabulary;
-    const diffusion::DiffusionModel& diffusion() const { return gen->model(); }
-    const phase::PhaseCodec& codec() const { return gen->codec(); }
-};
 
 TextToMotion::TextToMotion(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 TextToMotion::TextToMotion(TextToMotion&&) noexcept            = default;
@@ -41,36 +28,29 @@ TextToMotion& TextToMotion::operator=(TextToMotion&&) noexcept = default;
 TextToMotion::~TextToMotion()                                  = default;
 
 TextToMotion TextToMotion::load(const fs::path& model) {
+    PF_EXPECT_INPUT(fs::exists(model), (Where{model.string(), 0, "--model"}), "no such file");
+    if (fs::is_directory(model)) return from_backend(InferBackend::load(model), model);
+    // One read of the file for its digest, its description and the weights.
+    std::string bytes        = read_file(model);
+    std::string digest       = sha256_hex(bytes);
+    const io::BundleReader r = io::BundleReader::parse(std::move(bytes), model.string());
+    auto impl                = std::make_unique<Impl>();
+    impl->info               = read_model_info(r, model, std::move(digest));
+    impl->backend            = std::make_unique<InferBackend>(infer::InferModel::from_packed(r));
+    return TextToMotion(std::move(impl));
+}
+
+TextToMotion TextToMotion::from_backend(std::unique_ptr<GenerationBackend> backend, const fs::path& model) {
     auto impl = std::make_unique<Impl>();
-    std::optional<phase::PhaseCodec> codec;
-    std::optional<diffusion::DiffusionModel> diff;
     if (fs::is_directory(model)) {
-        codec.emplace(phase::PhaseCodec::load(model / phase::kPAEModelFile));
-        diff.emplace(diffusion::load_diffusion_model(model));
         impl->info.path    = model;
         impl->info.name    = model.filename().string();
-        impl->info.digest  = sha256_file(model / diffusion::kDiffusionModelFile);
+        impl->info.digest  = sha256_file(model / "diffusion.pfb");
         impl->info.licence = "unknown (a model folder; pack it with phasefusion pack-model to record one)";
     } else {
-        PF_EXPECT_INPUT(fs::exists(model), (Where{model.string(), 0, "--model"}), "no such file");
-        impl->info         = read_model_info(model);
-        io::BundleReader r = io::BundleReader::open(model);
-        const json doc     = json::parse(r.json());
-        PF_EXPECT_INPUT(doc.contains("pae") && doc["pae"].contains("config"),
-                        (Where{model.string(), 0, "pae.config"}), "missing");
-        PF_EXPECT_INPUT(doc.contains("diffusion"), (Where{model.string(), 0, "diffusion"}), "missing");
-        codec.emplace(phase::PhaseCodec::from_file(
-            phase::load_pae_model_from(r, doc["pae"]["config"].dump(), "pae.", "pae.", true),
-            model.string()));
-        diff.emplace(diffusion::load_diffusion_model_from(r, doc["diffusion"].dump(), "diffusion."));
+        impl->info = read_model_info(model);
     }
-    PF_EXPECT_INPUT(
-        diff->n_phases == codec->n_phases() && diff->pose_dim == codec->feature_dim(),
-        (Where{model.string(), 0, "n_phases"}),
-        "the diffusion model ({} phases, {} features) does not fit the PAE ({} phases, {} features)",
-        diff->n_phases, diff->pose_dim, codec->n_phases(), codec->feature_dim());
-    impl->vocabulary = text::WordVocabulary::parse(diff->vocabulary, model.string());
-    impl->gen.emplace(std::move(*diff), std::move(*codec));
+    impl->backend = std::move(backend);
     return TextToMotion(std::move(impl));
 }
 
@@ -78,17 +58,18 @@ const ModelInfo& TextToMotion::info() const {
     return impl_->info;
 }
 int TextToMotion::feature_dim() const {
-    return impl_->codec().feature_dim();
+    return impl_->backend->feature_dim();
 }
-const phase::PhaseCodec& TextToMotion::codec() const {
-    return impl_->codec();
+const GenerationBackend& TextToMotion::backend() const {
+    return *impl_->backend;
 }
 
 std::vector<std::string> TextToMotion::unknown_words(const std::string& text) const {
     std::vector<std::string> out;
-    if (impl_->diffusion().config.text_encoder != "builtin") return out;
+    const text::WordVocabulary* vocabulary = impl_->backend->vocabulary();
+    if (impl_->backend->text_encoder() != "builtin" || !vocabulary) return out;
     for (const auto& w : text::WordVocabulary::split_words(text)) {
-        const auto ids = impl_->vocabulary.encode(w, 1);
+        const auto ids = vocabulary->encode(w, 1);
         if (ids.front() == text::WordVocabulary::kUnknown &&
             std::find(out.begin(), out.end(), w) == out.end())
             out.push_back(w);
@@ -97,7 +78,7 @@ std::vector<std::string> TextToMotion::unknown_words(const std::string& text) co
 }
 
 compose::SegmentTiming TextToMotion::predict_timing(const std::string& text) const {
-    const auto t = impl_->diffusion().predict_timing({text}).front();
+    const auto t = impl_->backend->predict_timing(text);
     // The head's output is a regression: keep it inside what a time grid can use (an untrained or
     // tiny head can say 0.9 frames). Models without timing or period get the old default, 40.
     compose::SegmentTiming s;
@@ -108,11 +89,7 @@ compose::SegmentTiming TextToMotion::predict_timing(const std::string& text) con
 }
 
 std::vector<float> TextToMotion::text_feature(const std::string& text) const {
-    torch::NoGradGuard no_grad;
-    auto& net = *impl_->diffusion().net.ptr();
-    net.eval();
-    auto f = net.text_encoder->encode({text}).contiguous();
-    return std::vector<float>(f.data_ptr<float>(), f.data_ptr<float>() + f.numel());
+    return impl_->backend->text_feature(text);
 }
 
 GenerateRequest GenerateRequest::single(std::string text, int n_frames, uint64_t seed) {
@@ -176,20 +153,15 @@ std::vector<float> TextToMotion::sample_phase_params(const PromptSegment& seg, c
     // One call per prompt, each from the segment's seed: a mix with weight 0 (1) is then exactly the
     // first (second) prompt's motion, up to the phasor round trip.
     auto sample_one = [&](const std::string& text) {
-        MotionRequest r;
-        r.captions = {text};
-        if (!pose.empty()) r.start_poses = {pose};
-        r.sampler.kind           = q.ddpm ? diffusion::SamplerKind::DDPM : diffusion::SamplerKind::DDIM;
-        r.sampler.steps          = q.steps;
-        r.sampler.eta            = q.eta;
-        r.sampler.seed           = seg.seed;
-        r.sampler.guidance.scale = seg.guidance;
-        r.sampler.guidance.mode =
-            seg.guidance == 1.0 ? diffusion::GuidanceMode::Off : diffusion::GuidanceMode::Batched;
-        r.sampler.guidance.pose_scale = q.pose_guidance;
-        if (q.on_step) r.sampler.on_step = [&] { q.on_step(1, 0); };
-        torch::Tensor X = impl_->gen->sample_phase_params(r).contiguous();  // [1, 3, M]
-        return std::vector<float>(X.data_ptr<float>(), X.data_ptr<float>() + X.numel());
+        infer::SamplingOptions o;
+        o.ddpm       = q.ddpm;
+        o.steps      = q.steps;
+        o.eta        = q.eta;
+        o.seed       = seg.seed;
+        o.guidance   = seg.guidance;  // 1: the conditional pass alone
+        o.pose_scale = q.pose_guidance;
+        if (q.on_step) o.on_step = [&] { q.on_step(1, 0); };
+        return impl_->backend->sample_phase_params(text, pose, o);  // [3, M]
     };
     std::vector<float> a = sample_one(seg.text);
     if (seg.mix_text.empty()) return a;
@@ -198,10 +170,9 @@ std::vector<float> TextToMotion::sample_phase_params(const PromptSegment& seg, c
 
 GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
     validate_request(q, feature_dim());
-    torch::set_num_threads(q.threads > 0 ? q.threads : runtime_threads());
-    torch::NoGradGuard no_grad;
-    const auto& codec = impl_->codec();
-    const int M       = codec.n_phases();
+    const GenerationBackend& backend = *impl_->backend;
+    backend.set_threads(q.threads > 0 ? q.threads : runtime_threads());
+    const int C = backend.signal_channels(), D = backend.feature_dim();
     const double step = compose::FrameClock{q.fps, q.tempo, 20.0}.step();
     const size_t n    = q.segments.size();
 
@@ -258,7 +229,7 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
     // Phase parameters, in order: each later segment from the pose its predecessor reaches at the join.
     int n_prompts = 0;
     for (const auto& s : q.segments) n_prompts += s.mix_text.empty() ? 1 : 2;
-    const int total_steps = n_prompts * (q.ddpm ? impl_->diffusion().config.diffusion_steps : q.steps);
+    const int total_steps = n_prompts * (q.ddpm ? backend.diffusion_steps() : q.steps);
     int done              = 0;
     GenerateRequest opts  = q;
     opts.on_step          = [&](int, int) {
@@ -273,10 +244,9 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
             k[t]         = p.k;
             per[t]       = p.periodic ? 1 : 0;
         }
-        auto X  = torch::from_blob(const_cast<float*>(x.data()), {1, 3, M}, torch::kFloat);
-        auto kt = torch::from_blob(k.data(), {1, n_frames}, torch::kFloat);
-        auto pt = torch::from_blob(per.data(), {1, n_frames}, torch::kUInt8).to(torch::kBool);
-        return impl_->gen->decode_grid(X, kt, pt).front();  // [n_frames, D] raw, model frames
+        motion::FeatureFrames f(n_frames, D);  // raw, model frames
+        f.values = backend.decode_signal(backend.signal(x, k, per, 1, n_frames), 1, n_frames);
+        return f;
     };
     std::vector<std::vector<float>> X(n);
     for (size_t i = 0; i < n; ++i) {
@@ -303,7 +273,7 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
     const int G = plan.density, Tm = plan.n_m;
     // Each segment's signal only where its weight is not 0: from half the window before its start
     // to half the window after its end (a timeline of many long segments stays linear in memory).
-    torch::Tensor S;
+    std::vector<float> S;  // [G, Tm, C]
     for (size_t i = 0; i < n; ++i) {
         const double t0 = out.segments[i].start_frame * step;
         int m_lo = 0, m_hi = Tm;  // [m_lo, m_hi) of every sub-grid
@@ -329,23 +299,23 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
                 per[idx]         = p.periodic ? 1 : 0;
                 if (n > 1) w[idx] = static_cast<float>(compose::segment_weights(t, joins, windows)[i]);
             }
-        auto Xi = torch::from_blob(X[i].data(), {1, 3, M}, torch::kFloat).expand({G, 3, M});
-        auto kt = torch::from_blob(k.data(), {G, len}, torch::kFloat);
-        auto pt = torch::from_blob(per.data(), {G, len}, torch::kUInt8).to(torch::kBool);
-        auto Si = codec.signal(Xi, kt, pt);  // [G, C, len]
+        std::vector<float> Si = backend.signal(X[i], k, per, G, len);  // [G, len, C]
         if (n == 1) {
-            S = Si;
+            S = std::move(Si);
         } else {
-            if (!S.defined()) S = torch::zeros({G, Si.size(1), Tm});
-            auto wt = torch::from_blob(w.data(), {G, 1, len}, torch::kFloat);
-            S.narrow(2, m_lo, len).add_(wt * Si);
+            if (S.empty()) S.assign(static_cast<size_t>(G) * Tm * C, 0.f);
+            for (int g = 0; g < G; ++g)
+                for (int m = 0; m < len; ++m) {
+                    const float wt   = w[static_cast<size_t>(g) * len + m];
+                    const float* src = &Si[(static_cast<size_t>(g) * len + m) * C];
+                    float* dst       = &S[(static_cast<size_t>(g) * Tm + m_lo + m) * C];
+                    for (int c = 0; c < C; ++c) dst[c] += wt * src[c];
+                }
         }
     }
-    auto raw =
-        (codec.decode_signal(S) * torch::tensor(codec.std()) + torch::tensor(codec.mean())).contiguous();
-    const int D = codec.feature_dim();
+    const std::vector<float> raw = backend.decode_signal(S, G, Tm);  // [G, Tm, D]
     motion::FeatureFrames f(n_read, D);
-    const float* base = raw.data_ptr<float>();
+    const float* base = raw.data();
     for (int j = 0; j < n_read; ++j) {
         const auto& r  = plan.reads[j];
         const float* a = base + (static_cast<size_t>(r.g0) * Tm + r.m0) * D;

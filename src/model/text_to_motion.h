@@ -18,12 +18,18 @@ class PhaseCodec;
 
 namespace phasefusion::model {
 
+class GenerationBackend;
+
 // Defaults chosen by measurement (phasefusion eval-compose, docs/composition.md): the join window in
 // model frames (20 fps), the lowest Peak Jerk and Area Under Jerk of the windows tried (0-30), and
 // the guidance weight of the pose a join starts from, which keeps most of the pose's smoothing at a
 // third of the paper's drift away from the new prompt.
 inline constexpr int kDefaultBlendFrames     = 30;
 inline constexpr double kDefaultPoseGuidance = 0.5;
+// DDIM steps: 5, 10, 20 and 50 give the same R-precision, FID, MM-Dist and transition metrics on our
+// test split within their replication spread (docs/evaluation.md, "DDIM steps"); 10 keeps a margin
+// over the fewest that held, at a fifth of the paper's 50 steps' denoiser calls.
+inline constexpr int kDefaultSteps = 10;
 
 // One prompt of a request: its text, its length in output frames, and how it is sampled.
 struct PromptSegment {
@@ -64,7 +70,7 @@ struct GenerateRequest {
     double start_pose_guidance = -1;
     int blend_frames           = -1;     // default window per join, output frames; -1: kDefaultBlendFrames
     bool ddpm                  = false;  // else DDIM
-    int steps                  = 50;     // DDIM steps
+    int steps                  = kDefaultSteps;  // DDIM steps
     double eta                 = 0;
     double period = 0;  // model frames; > 0 overrides the predicted period (the ramps stay predicted)
     int threads   = 0;  // 0: all cores
@@ -94,8 +100,15 @@ struct GeneratedMotion {
 
 class TextToMotion {
   public:
-    // A packed model file (model_file.h) or a MODEL_DIR with pae.pfb and diffusion.pfb.
+    // A packed model file (model_file.h) or a MODEL_DIR with pae.pfb and diffusion.pfb, on the
+    // torch-free runtime (src/infer; model/infer_backend.h). Torch-free: pf_generate.
     static TextToMotion load(const std::filesystem::path& model);
+    // The same model on libtorch (model/torch_backend.h): CLIP models, and the reference the
+    // torch-free runtime is tested against. Defined in pf_model (libtorch).
+    static TextToMotion load_torch(const std::filesystem::path& model);
+    // The pipeline over any backend; `model` names the file for info().
+    static TextToMotion from_backend(std::unique_ptr<GenerationBackend> backend,
+                                     const std::filesystem::path& model);
     TextToMotion(TextToMotion&&) noexcept;
     TextToMotion& operator=(TextToMotion&&) noexcept;
     ~TextToMotion();
@@ -112,7 +125,10 @@ class TextToMotion {
     int feature_dim() const;
     // The text encoder's feature of a caption [C] (nearest-caption checks).
     std::vector<float> text_feature(const std::string& text) const;
-    const phase::PhaseCodec& codec() const;  // the PAE (decoder only for a packed file)
+    // The PAE (decoder only for a packed file) on libtorch, loaded on first use when the backend is
+    // the torch-free one. Defined in pf_model (libtorch).
+    const phase::PhaseCodec& codec() const;
+    const GenerationBackend& backend() const;
 
   private:
     struct Impl;

@@ -1,0 +1,84 @@
+#include "infer/dense_ops.h"
+
+#include <cblas.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "io/bundle_file.h"
+
+// OpenBLAS's own thread control (not part of the CBLAS interface the header declares).
+extern "C" {
+void openblas_set_num_threads(int n);
+int openblas_get_num_threads(void);
+}
+
+namespace phasefusion::infer {
+
+void gemm_abt(const float* A, const float* B, float* C, int M, int N, int K, float beta) {
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, M, N, K, 1.0f, A, K, B, K, beta, C, N);
+}
+
+void Linear::forward(const float* x, int rows, float* y) const {
+    for (int r = 0; r < rows; ++r) std::copy(bias.begin(), bias.end(), y + static_cast<size_t>(r) * out);
+    gemm_abt(x, weight.data(), y, rows, out, in, 1.0f);
+}
+
+Linear Linear::read(const io::BundleReader& r, const std::string& name, int in, int out) {
+    Linear l;
+    auto t = r.tensor(name + ".weight");
+    PF_EXPECT_INPUT(t.shape.size() == 2, (Where{r.source(), 0, "entry " + name + ".weight"}),
+                    "expected a matrix [out, in]");
+    l.out    = static_cast<int>(t.shape[0]);
+    l.in     = static_cast<int>(t.shape[1]);
+    l.weight = r.f32(name + ".weight", {out, in});
+    l.bias   = r.f32(name + ".bias", {l.out});
+    return l;
+}
+
+void LayerNorm::forward(float* x, int rows) const {
+    const size_t d = weight.size();
+    for (int r = 0; r < rows; ++r) {
+        float* v    = x + static_cast<size_t>(r) * d;
+        double mean = 0, var = 0;
+        for (size_t i = 0; i < d; ++i) mean += v[i];
+        mean /= static_cast<double>(d);
+        for (size_t i = 0; i < d; ++i) var += (v[i] - mean) * (v[i] - mean);
+        var /= static_cast<double>(d);
+        const float rstd = static_cast<float>(1.0 / std::sqrt(var + 1e-5));
+        const float m    = static_cast<float>(mean);
+        for (size_t i = 0; i < d; ++i) v[i] = (v[i] - m) * rstd * weight[i] + bias[i];
+    }
+}
+
+LayerNorm LayerNorm::read(const io::BundleReader& r, const std::string& name, int dim) {
+    return {r.f32(name + ".weight", {dim}), r.f32(name + ".bias", {dim})};
+}
+
+void gelu_inplace(float* x, size_t n) {
+    for (size_t i = 0; i < n; ++i)
+        x[i] = 0.5f * x[i] * (1.0f + std::erf(x[i] * static_cast<float>(M_SQRT1_2)));
+}
+
+void elu_inplace(float* x, size_t n) {
+    for (size_t i = 0; i < n; ++i)
+        if (x[i] <= 0) x[i] = std::expm1(x[i]);
+}
+
+void silu_inplace(float* x, size_t n) {
+    for (size_t i = 0; i < n; ++i) x[i] = x[i] / (1.0f + std::exp(-x[i]));
+}
+
+int set_blas_threads(int n) {
+    const int had = openblas_get_num_threads();
+    if (n > 0 && n != had) openblas_set_num_threads(n);
+    return had;
+}
+
+SingleThreadedBlas::SingleThreadedBlas() : had_(set_blas_threads(1)) {}
+SingleThreadedBlas::~SingleThreadedBlas() {
+    set_blas_threads(had_);
+}
+
+}  // namespace phasefusion::infer

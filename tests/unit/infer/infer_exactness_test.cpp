@@ -1,0 +1,207 @@
+// The torch-free runtime against libtorch, stage by stage, for the same model file, seed and
+// request: text feature, timing head, one denoiser forward, the guided sample (two and three
+// passes, DDIM and DDPM), the decoded features and the joints of a whole request. On a tiny model
+// built here with random weights (F32, learned word embeddings) and on the bundled model (F16,
+// frozen word vectors). Both samplers draw their noise from infer::NormalRng, so the same seed
+// gives the same motion. Tolerances (max abs error): 1e-4 on network outputs and features of O(1),
+// 1e-3 on sampled phase parameters (50 DDIM steps of float rounding), 1 mm on joints.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "diffusion/diffusion_model.h"
+#include "infer/normal_rng.h"
+#include "model/infer_backend.h"
+#include "model/model_file.h"
+#include "model/text_to_motion.h"
+#include "model/torch_backend.h"
+#include "phase/pae_model.h"
+#include "phase/pae_model_file.h"
+#include "support/temp_dir.h"
+#include "text/word_vocabulary.h"
+
+namespace phasefusion::model {
+namespace {
+
+double max_abs(const std::vector<float>& a, const std::vector<float>& b) {
+    EXPECT_EQ(a.size(), b.size());
+    double e = 0;
+    for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) e = std::max(e, std::abs(double(a[i]) - b[i]));
+    return e;
+}
+
+// X [3, M]: amplitude and offset directly, the phase (cycles) on the circle.
+double max_abs_params(const std::vector<float>& a, const std::vector<float>& b) {
+    const size_t M = a.size() / 3;
+    double e       = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        double d = std::abs(double(a[i]) - b[i]);
+        if (i >= M && i < 2 * M) d = std::min(d, std::abs(1 - d));
+        e = std::max(e, d);
+    }
+    return e;
+}
+
+std::filesystem::path make_tiny_model(const std::filesystem::path& dir) {
+    torch::manual_seed(21);
+    phase::PAEConfig pc;
+    pc.n_phases         = 12;
+    pc.max_frequency    = 6;
+    pc.decoder_channels = 16;
+    pc.encoder_hidden   = 16;
+    pc.encoder_channels = 4;
+    pc.encoder_frames   = 8;
+    const int D         = 263;
+    auto pae            = phase::make_autoencoder(pc, D);
+    std::vector<float> mean(D), std(D);
+    infer::NormalRng r(5);
+    for (int i = 0; i < D; ++i) {
+        mean[i] = 0.05f * r.next();
+        std[i]  = 0.05f + 0.02f * std::abs(r.next());
+    }
+    phase::write_pae_model(dir / phase::kPAEModelFile, *pae, pc, mean, std, "{}");
+
+    diffusion::DiffusionConfig c;
+    c.d_model         = 32;
+    c.n_layers        = 2;
+    c.n_heads         = 4;
+    c.ff_dim          = 64;
+    c.text_dim        = 16;
+    c.text_heads      = 4;
+    c.text_ff_dim     = 32;
+    c.diffusion_steps = 100;
+    c.timing_head     = true;
+    auto vocab = text::WordVocabulary::from_captions({"a person walks forward", "a person runs in a circle"});
+    auto m     = diffusion::make_diffusion_model(c, 12, D, vocab.serialize());
+    m.stats.mean    = torch::randn({3, 12}) * 0.1;
+    m.stats.std     = torch::rand({3, 12}) + 0.5;
+    m.motion_mean   = mean;
+    m.motion_std    = std;
+    m.period_frames = 30;
+    diffusion::write_diffusion_model(dir / diffusion::kDiffusionModelFile, m);
+    return dir;
+}
+
+struct Pair {
+    std::unique_ptr<TorchBackend> ref;
+    std::unique_ptr<InferBackend> inf;
+};
+
+Pair load_both(const std::filesystem::path& p) {
+    return {TorchBackend::load(p), InferBackend::load(p)};
+}
+
+void expect_stages_agree(const Pair& b, const std::string& text, int steps) {
+    b.ref->set_threads(1);
+    b.inf->set_threads(1);
+    // Text feature and timing head.
+    const auto ft = b.ref->text_feature(text), fi = b.inf->text_feature(text);
+    EXPECT_LT(max_abs(ft, fi), 1e-4) << "text feature";
+    const auto tt = b.ref->predict_timing(text), ti = b.inf->predict_timing(text);
+    EXPECT_NEAR(tt.period, ti.period, 1e-3 * std::max(1.0, tt.period));
+    EXPECT_NEAR(tt.lead_in, ti.lead_in, 1e-3 * std::max(1.0, tt.lead_in));
+
+    // One denoiser forward, three rows: conditional, text only, unconditional, at a late step.
+    const auto& dm = b.ref->generator().model();
+    const int M = dm.n_phases, P = dm.pose_dim, n = dm.config.diffusion_steps - 3;
+    infer::NormalRng r(9);
+    std::vector<float> x(3 * 3 * M), pose(P);
+    r.fill(x.data(), x.size());
+    r.fill(pose.data(), pose.size());
+    diffusion::Condition cond;
+    auto text_t =
+        torch::from_blob(const_cast<float*>(ft.data()), {1, static_cast<int64_t>(ft.size())}).repeat({3, 1});
+    cond.text      = text_t;
+    cond.pose      = torch::from_blob(pose.data(), {1, P}).repeat({3, 1});
+    cond.keep_text = torch::tensor(std::vector<uint8_t>{1, 1, 0}).to(torch::kBool);
+    cond.keep_pose = torch::tensor(std::vector<uint8_t>{1, 0, 0}).to(torch::kBool);
+    torch::NoGradGuard ng;
+    auto out_t =
+        dm.predictor()(torch::from_blob(x.data(), {3, 3, M}), torch::full({3}, n, torch::kLong), cond)
+            .contiguous();
+    const auto& den           = b.inf->model().denoiser();
+    std::vector<float> tokens = den.condition_tokens(fi.data(), pose.data());
+    auto t2 = den.condition_tokens(fi.data(), nullptr), t3 = den.condition_tokens(nullptr, nullptr);
+    tokens.insert(tokens.end(), t2.begin(), t2.end());
+    tokens.insert(tokens.end(), t3.begin(), t3.end());
+    std::vector<float> out_i(x.size());
+    den.forward(x.data(), 3, n, tokens.data(), out_i.data());
+    EXPECT_LT(
+        max_abs(std::vector<float>(out_t.data_ptr<float>(), out_t.data_ptr<float>() + out_t.numel()), out_i),
+        1e-4)
+        << "denoiser output";
+
+    // Guided samples: two passes, three passes with a start pose, DDPM.
+    infer::SamplingOptions o;
+    o.steps    = steps;
+    o.seed     = 17;
+    o.guidance = 2.5;
+    EXPECT_LT(
+        max_abs_params(b.ref->sample_phase_params(text, {}, o), b.inf->sample_phase_params(text, {}, o)),
+        1e-3)
+        << "phase parameters, DDIM, 2 passes";
+    std::vector<float> raw_pose(P);
+    for (int i = 0; i < P; ++i) raw_pose[i] = dm.motion_mean[i] + dm.motion_std[i] * pose[i];
+    o.pose_scale = 0.5;
+    EXPECT_LT(max_abs_params(b.ref->sample_phase_params(text, raw_pose, o),
+                             b.inf->sample_phase_params(text, raw_pose, o)),
+              1e-3)
+        << "phase parameters, DDIM, 3 passes";
+    o.guidance = 1.0;
+    EXPECT_LT(
+        max_abs_params(b.ref->sample_phase_params(text, {}, o), b.inf->sample_phase_params(text, {}, o)),
+        1e-3)
+        << "phase parameters, DDIM, conditional only";
+}
+
+void expect_requests_agree(const std::filesystem::path& path, int steps) {
+    auto a = TextToMotion::load_torch(path), b = TextToMotion::load(path);
+    // Two segments (a join, a pose-conditioned second prompt, a blend) at 30 fps: every part of the
+    // pipeline runs, on both runtimes.
+    GenerateRequest q = GenerateRequest::single("a person walks forward", 90, 5);
+    PromptSegment s2;
+    s2.text     = "a person runs in a circle";
+    s2.n_frames = 60;
+    s2.seed     = 6;
+    q.segments.push_back(s2);
+    q.fps     = 30;
+    q.steps   = steps;
+    q.threads = 1;
+    auto ma = a.generate(q), mb = b.generate(q);
+    ASSERT_EQ(ma.features.values.size(), mb.features.values.size());
+    double fe = 0, je = 0;
+    for (size_t i = 0; i < ma.features.values.size(); ++i)
+        fe = std::max(fe, double(std::abs(ma.features.values[i] - mb.features.values[i])));
+    for (size_t i = 0; i < ma.joints.xyz.size(); ++i)
+        je = std::max(je, std::abs(ma.joints.xyz[i] - mb.joints.xyz[i]));
+    EXPECT_LT(fe, 1e-3) << "decoded features";
+    EXPECT_LT(je * 1000, 1.0) << "joints, mm";
+}
+
+TEST(InferExactness, TinyModelBuiltHere) {
+    test::TempDir dir;
+    const auto p = make_tiny_model(dir.path());
+    auto both    = load_both(p);
+    expect_stages_agree(both, "a person walks forward", 20);
+    infer::SamplingOptions o;
+    o.ddpm = true;
+    o.seed = 3;
+    EXPECT_LT(max_abs_params(both.ref->sample_phase_params("a person runs", {}, o),
+                             both.inf->sample_phase_params("a person runs", {}, o)),
+              1e-3)
+        << "phase parameters, DDPM";
+    expect_requests_agree(p, 20);
+}
+
+TEST(InferExactness, BundledModel) {
+    const auto p = default_model_path();
+    ASSERT_TRUE(std::filesystem::exists(p)) << "the bundled model is missing: " << p;
+    auto both = load_both(p);
+    expect_stages_agree(both, "a person walks forward and waves", 50);
+    expect_requests_agree(p, 10);
+}
+
+}  // namespace
+}  // namespace phasefusion::model

@@ -1,0 +1,153 @@
+// The torch-free runtime (src/infer) on its own: the shared noise generator's stream and
+// statistics, the schedule table against the golden values of the torch schedule's test, the
+// decoder's im2col convolution against a direct one, and text -> joints on the bundled model
+// (deterministic per seed, finite, seeds differ). Agreement with libtorch: infer_exactness_test.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include "infer/normal_rng.h"
+#include "infer/pae_decoder.h"
+#include "infer/phase_sampler.h"
+#include "io/bundle_file.h"
+#include "model/model_file.h"
+#include "model/text_to_motion.h"
+
+namespace phasefusion::infer {
+namespace {
+
+TEST(NormalRng, SameSeedSameStreamOtherSeedOther) {
+    NormalRng a(7), b(7), c(8);
+    std::vector<float> x(1000), y(1000), z(1000);
+    a.fill(x.data(), x.size());
+    b.fill(y.data(), y.size());
+    c.fill(z.data(), z.size());
+    EXPECT_EQ(x, y);
+    EXPECT_NE(x, z);
+}
+
+TEST(NormalRng, IsStandardNormal) {
+    NormalRng r(1);
+    const int n = 200000;
+    double s = 0, s2 = 0, s4 = 0;
+    int beyond2 = 0;
+    for (int i = 0; i < n; ++i) {
+        const double v = r.next();
+        s += v;
+        s2 += v * v;
+        s4 += v * v * v * v;
+        beyond2 += std::abs(v) > 2 ? 1 : 0;
+    }
+    EXPECT_NEAR(s / n, 0.0, 0.01);
+    EXPECT_NEAR(s2 / n, 1.0, 0.01);
+    EXPECT_NEAR(s4 / n, 3.0, 0.06);                                // the Gaussian's kurtosis
+    EXPECT_NEAR(static_cast<double>(beyond2) / n, 0.0455, 0.002);  // P(|z| > 2)
+}
+
+TEST(NormalRng, FirstValuesArePinned) {
+    // The stream is part of the model's reproducibility (one seed, one motion, any build): a change
+    // here changes every generated motion.
+    NormalRng r(0);
+    const uint64_t first = r.next_u64();
+    EXPECT_EQ(first, 0x99EC5F36CB75F2B4ull);
+}
+
+TEST(ScheduleTable, MatchesTheGoldenCoefficients) {
+    // The values tests/unit/diffusion pins for diffusion::NoiseSchedule (improved-diffusion, python3).
+    auto c = ScheduleTable::make(diffusion::ScheduleKind::Cosine, 1000);
+    EXPECT_NEAR(c.alphas_cumprod[0], 0.999958715775178, 1e-12);
+    EXPECT_NEAR(c.alphas_cumprod[499], 0.4938435904406382, 1e-12);
+    auto l = ScheduleTable::make(diffusion::ScheduleKind::Linear, 1000);
+    EXPECT_NEAR(l.betas[0], 1e-4, 1e-15);
+    EXPECT_NEAR(l.alphas_cumprod[999], 4.0358297653756754e-05, 1e-12);
+    for (int n = 1; n < 1000; ++n) EXPECT_LT(c.alphas_cumprod[n], c.alphas_cumprod[n - 1]);
+}
+
+// A direct replicate-padded convolution, [C, T] channel-major as torch's Conv1d, for reference.
+std::vector<double> direct_conv(const std::vector<double>& x, int in, int T, const std::vector<float>& w,
+                                const std::vector<float>& b, int out, int K) {
+    std::vector<double> y(static_cast<size_t>(out) * T);
+    for (int o = 0; o < out; ++o)
+        for (int t = 0; t < T; ++t) {
+            double s = b[o];
+            for (int i = 0; i < in; ++i)
+                for (int j = 0; j < K; ++j) {
+                    const int src = std::clamp(t + j - K / 2, 0, T - 1);
+                    s += static_cast<double>(w[(static_cast<size_t>(o) * in + i) * K + j]) * x[i * T + src];
+                }
+            y[static_cast<size_t>(o) * T + t] = s;
+        }
+    return y;
+}
+
+TEST(PAEDecoder, Im2colConvolutionMatchesADirectOne) {
+    // Channels 6 (3 phases, sin and cos) -> 8 -> 8 -> 8 -> 5 features, kernel 5; 300 frames span two
+    // im2col blocks, so the block seam and both padded ends are covered.
+    const int M = 3, C = 2 * M, H = 8, D = 5, K = 5, T = 300;
+    NormalRng rng(11);
+    io::BundleWriter w;
+    std::vector<std::vector<float>> weights, biases;
+    const int ins[4] = {C, H, H, H}, outs[4] = {H, H, H, D};
+    for (int l = 0; l < 4; ++l) {
+        std::vector<float> wt(static_cast<size_t>(outs[l]) * ins[l] * K), bs(outs[l]);
+        for (auto& v : wt) v = 0.3f * rng.next();
+        for (auto& v : bs) v = 0.1f * rng.next();
+        w.add_f32("pae.decoder." + std::to_string(2 * l) + ".weight", {outs[l], ins[l], K}, wt);
+        w.add_f32("pae.decoder." + std::to_string(2 * l) + ".bias", {outs[l]}, bs);
+        weights.push_back(wt);
+        biases.push_back(bs);
+    }
+    w.add_f32("pae.frequencies", {M}, std::vector<float>{1, 2, 5});
+    std::vector<float> mean{0.5f, -1, 0, 2, 0.25f}, std{1, 2, 0.5f, 1, 3};
+    w.add_f32("stats.motion_mean", {D}, mean);
+    w.add_f32("stats.motion_std", {D}, std);
+    auto r   = io::BundleReader::parse(w.serialize(), "test.pfb");
+    auto dec = PAEDecoder::read(r, "pae.", "", false);
+    ASSERT_EQ(dec.signal_channels(), C);
+
+    std::vector<float> s(static_cast<size_t>(T) * C), y(static_cast<size_t>(T) * D);
+    rng.fill(s.data(), s.size());
+    dec.decode_signal(s.data(), T, y.data());
+    std::vector<double> x(static_cast<size_t>(C) * T);
+    for (int t = 0; t < T; ++t)
+        for (int c = 0; c < C; ++c) x[c * T + t] = s[static_cast<size_t>(t) * C + c];
+    for (int l = 0; l < 4; ++l) {
+        x = direct_conv(x, ins[l], T, weights[l], biases[l], outs[l], K);
+        if (l < 3)
+            for (auto& v : x) v = v > 0 ? v : std::expm1(v);
+    }
+    double err = 0;
+    for (int t = 0; t < T; ++t)
+        for (int c = 0; c < D; ++c)
+            err = std::max(err,
+                           std::abs(y[static_cast<size_t>(t) * D + c] - (x[c * T + t] * std[c] + mean[c])));
+    EXPECT_LT(err, 1e-4);
+}
+
+std::filesystem::path bundled_model() {
+    const auto p = model::default_model_path();
+    EXPECT_TRUE(std::filesystem::exists(p)) << "the bundled model is missing: " << p;
+    return p;
+}
+
+TEST(InferTextToMotion, BundledModelIsDeterministicPerSeed) {
+    const auto path = bundled_model();
+    ASSERT_TRUE(std::filesystem::exists(path));
+    auto gen  = model::TextToMotion::load(path);
+    auto q    = model::GenerateRequest::single("a person walks forward", 60, 3);
+    q.steps   = 10;
+    q.threads = 1;
+    auto a    = gen.generate(q);
+    auto b    = gen.generate(q);
+    ASSERT_EQ(a.joints.n_frames, 60);
+    EXPECT_EQ(a.joints.xyz, b.joints.xyz);
+    for (double v : a.joints.xyz) ASSERT_TRUE(std::isfinite(v));
+    q.segments[0].seed = 4;
+    EXPECT_NE(gen.generate(q).joints.xyz, a.joints.xyz);
+}
+
+}  // namespace
+}  // namespace phasefusion::infer
