@@ -13,10 +13,9 @@
 #include "core/log.h"
 #include "core/progress.h"
 #include "data/motion_source.h"
-#include "io/bvh_writer.h"
-#include "io/joints_to_bvh.h"
-#include "io/motion_json.h"
 #include "io/motion_npy.h"
+#include "model/generate_settings.h"
+#include "model/generation_output.h"
 #include "model/text_to_motion.h"
 #include "motion/hml_skeleton.h"
 
@@ -36,7 +35,7 @@ struct GenerateFlags {
     std::vector<std::string> then, mix;
     std::vector<double> mix_weight;
     long long seed = 0;
-    int samples = 1, steps = 50, threads = 0, blend_frames = -1, start_frame = -1;
+    int samples = 1, steps = model::kDefaultSteps, threads = 0, blend_frames = -1, start_frame = -1;
     double guidance = 2.5, eta = 0, period = 0, fps = 20, tempo = 1;
     bool loop = false, in_place = false, no_join_pose = false, no_progress = false, at_origin = false;
     double pose_guidance = model::kDefaultPoseGuidance;
@@ -79,13 +78,11 @@ std::vector<compose::TimelineSegment> segments_from_args(const CLI::App& app, co
     return segs;
 }
 
-enum class OutKind { Bvh, Npy, Json };
-
-OutKind out_kind(const std::string& out) {
+model::MotionFormat out_kind(const std::string& out) {
     const std::string ext = fs::path(out).extension().string();
-    if (ext == ".bvh") return OutKind::Bvh;
-    if (ext == ".npy") return OutKind::Npy;
-    if (ext == ".json") return OutKind::Json;
+    if (ext == ".bvh") return model::MotionFormat::Bvh;
+    if (ext == ".npy") return model::MotionFormat::Npy;
+    if (ext == ".json") return model::MotionFormat::Json;
     PF_FAIL_INPUT((Where{out, 0, "-o"}), "unknown extension '{}'; use .bvh, .npy or .json", ext);
 }
 
@@ -184,8 +181,8 @@ RunFn setup_generate(CLI::App& app) {
     app.add_option("--threads", f->threads, "Threads (default: all cores)")->check(CLI::Range(1, 256));
     app.add_flag("--no-progress", f->no_progress, "No progress bar");
     return [f, &app]() {
-        const auto started = std::chrono::steady_clock::now();
-        const OutKind kind = out_kind(f->out);
+        const auto started             = std::chrono::steady_clock::now();
+        const model::MotionFormat kind = out_kind(f->out);
         if (!f->joints.empty())
             PF_EXPECT_INPUT(fs::path(f->joints).extension() == ".npy", (Where{f->joints, 0, "--joints"}),
                             "must end in .npy");
@@ -248,38 +245,30 @@ RunFn setup_generate(CLI::App& app) {
         PF_EXPECT_INPUT(gen.feature_dim() == sk.feature_dim(), (Where{model_path.string(), 0, "pose_dim"}),
                         "{} features: generate writes the 22-joint HumanML3D skeleton only",
                         gen.feature_dim());
+        model::GenerateSettings gs;
+        gs.fps           = fps;
+        gs.tempo         = tempo;
+        gs.seed          = seed0;
+        gs.guidance      = guid;
+        gs.blend_frames  = blend;
+        gs.loop          = loop;
+        gs.in_place      = in_place;
+        gs.join_pose     = !f->no_join_pose;
+        gs.pose_guidance = f->pose_guidance;
+        gs.ddpm          = f->sampler == "ddpm";
+        gs.steps         = f->steps;
+        gs.eta           = f->eta;
+        gs.period        = f->period;
+        gs.threads       = f->threads;
+        model::ProvenanceSources sources;
+        sources.start_pose      = f->start_pose;
+        sources.start_frame     = f->start_frame;
+        sources.timeline        = f->timeline;
+        sources.model_file      = model_path;
+        sources.program_version = kPhasefusionVersion;
         for (int i = 0; i < f->samples; ++i) {
-            const uint64_t base = seed0 + static_cast<uint64_t>(i);
-            model::GenerateRequest q;
-            for (size_t k = 0; k < tl.segments.size(); ++k) {
-                const auto& s = tl.segments[k];
-                model::PromptSegment p;
-                p.text         = s.text;
-                p.n_frames     = s.frames > 0 || s.seconds > 0
-                                     ? compose::segment_frames(s, fps)
-                                     : std::max(1, static_cast<int>(std::lround(9.8 * fps)));
-                p.seed         = s.seed ? *s.seed + static_cast<uint64_t>(i) : base + k;
-                p.guidance     = s.guidance ? *s.guidance : guid;
-                p.blend_frames = s.blend_frames ? *s.blend_frames : -1;
-                if (s.mix) {
-                    p.mix_text   = s.mix->text;
-                    p.mix_weight = s.mix->weight;
-                }
-                q.segments.push_back(p);
-            }
-            q.fps           = fps;
-            q.tempo         = tempo;
-            q.loop          = loop;
-            q.in_place      = in_place;
-            q.start_pose    = start_pose;
-            q.join_pose     = !f->no_join_pose;
-            q.pose_guidance = f->pose_guidance;
-            q.blend_frames  = blend;
-            q.ddpm          = f->sampler == "ddpm";
-            q.steps         = f->steps;
-            q.eta           = f->eta;
-            q.period        = f->period;
-            q.threads       = f->threads;
+            model::GenerateRequest q = model::request_from_timeline(tl, gs, i);
+            q.start_pose             = start_pose;
             std::unique_ptr<ProgressBar> bar;
             q.on_step = [&](int done, int total) {
                 if (!bar) bar = std::make_unique<ProgressBar>("generate", total, "step", f->no_progress);
@@ -290,85 +279,18 @@ RunFn setup_generate(CLI::App& app) {
             // Frame 0 stands where the given frame stands, facing where it faces.
             if (source_frame >= 0 && !f->at_origin)
                 compose::continue_from(m.joints, source.joints, source_frame);
-            const fs::path out = sample_path(f->out, i, f->samples);
-            const int frames   = m.joints.n_frames;
-            json segs = json::array(), req_segs = json::array();
-            for (size_t k = 0; k < m.segments.size(); ++k) {
-                const auto& g = m.segments[k];
-                const auto& p = q.segments[k];
-                json timing   = {{"predicted",
-                                  {{"period", g.predicted.period},
-                                   {"lead_in", g.predicted.lead_in},
-                                   {"lead_out", g.predicted.lead_out}}},
-                                 {"used",
-                                  {{"ts", g.grid.ts},
-                                   {"te", g.grid.te},
-                                   {"cycles", g.grid.n_cycles},
-                                   {"period", g.grid.period}}}};
-                json seg      = {{"text", g.text},
-                                 {"start_frame", g.start_frame},
-                                 {"end_frame", g.end_frame},
-                                 {"timing", timing}};
-                if (k > 0) seg["blend_frames"] = g.blend_frames;
-                json rs = {
-                    {"text", p.text}, {"frames", p.n_frames}, {"seed", p.seed}, {"guidance", p.guidance}};
-                if (!p.mix_text.empty()) {
-                    seg["mix"] = rs["mix"] = {{"text", p.mix_text}, {"weight", p.mix_weight}};
-                }
-                segs.push_back(seg);
-                req_segs.push_back(rs);
-            }
-            const auto& first = q.segments.front();
-            json request      = {{"text", first.text},
-                                 {"frames", frames},
-                                 {"seconds", frames / fps},
-                                 {"fps", fps},
-                                 {"tempo", tempo},
-                                 {"seed", first.seed},
-                                 {"sampler", f->sampler},
-                                 {"steps", m.n_denoiser_calls},
-                                 {"guidance", first.guidance},
-                                 {"eta", f->eta},
-                                 {"period_override", f->period},
-                                 {"segments", req_segs},
-                                 {"loop", loop},
-                                 {"in_place", in_place},
-                                 {"join_pose", q.join_pose},
-                                 {"pose_guidance", f->pose_guidance},
-                                 {"start_pose", f->start_pose},
-                                 {"start_frame", f->start_frame},
-                                 {"timeline", f->timeline}};
-            if (loop) request["loop_cycles"] = m.loop_cycles;
-            json provenance = {{"request", request},
-                               {"model",
-                                {{"name", info.name},
-                                 {"sha256", info.digest},
-                                 {"licence", info.licence},
-                                 {"file", fs::absolute(model_path).lexically_normal().string()}}},
-                               {"program", {{"name", "phasefusion"}, {"version", kPhasefusionVersion}}},
-                               {"timing", segs.front()["timing"]}};
+            const fs::path out    = sample_path(f->out, i, f->samples);
+            const int frames      = m.joints.n_frames;
+            const auto& first     = q.segments.front();
+            const json segs       = model::generated_segments_json(m, q);
+            const json provenance = model::generated_provenance_json(m, q, info, sources);
             // Everything is formatted before anything is written; each file is atomic.
+            const std::string bytes = model::format_generated_motion(kind, m, segs, provenance);
             if (!f->joints.empty()) io::write_joints_npy(sample_path(f->joints, i, f->samples), m.joints);
-            switch (kind) {
-                case OutKind::Bvh: {
-                    io::JointsToBVHOptions bo;
-                    bo.fps = fps;
-                    io::write_bvh(out, io::joints_to_bvh(m.joints, sk, bo));
-                    break;
-                }
-                case OutKind::Npy:
-                    io::write_features_npy(out, m.features);
-                    break;
-                case OutKind::Json:
-                    io::write_motion_json(out, m.joints, sk, fps, segs.dump(), provenance.dump());
-                    break;
-            }
-            if (kind != OutKind::Json) {
-                json side        = provenance;
-                side["segments"] = segs;
-                side["output"]   = out.filename().string();
-                write_file_atomic(out.string() + ".json", side.dump(1) + "\n");
-            }
+            write_file_atomic(out, bytes);
+            if (kind != model::MotionFormat::Json)
+                write_file_atomic(out.string() + ".json",
+                                  model::format_side_json(segs, provenance, out.filename().string()));
             const double wall =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
             std::string what = "\"" + first.text + "\"";

@@ -1,0 +1,100 @@
+#include "model/generation_output.h"
+
+#include "io/bvh_writer.h"
+#include "io/joints_to_bvh.h"
+#include "io/motion_json.h"
+#include "io/npy.h"
+#include "motion/hml_skeleton.h"
+
+namespace phasefusion::model {
+using nlohmann::json;
+
+json generated_segments_json(const GeneratedMotion& m, const GenerateRequest& q) {
+    json segs = json::array();
+    for (size_t k = 0; k < m.segments.size(); ++k) {
+        const auto& g = m.segments[k];
+        json timing   = {
+              {"predicted",
+               {{"period", g.predicted.period},
+                {"lead_in", g.predicted.lead_in},
+                {"lead_out", g.predicted.lead_out}}},
+              {"used",
+               {{"ts", g.grid.ts}, {"te", g.grid.te}, {"cycles", g.grid.n_cycles}, {"period", g.grid.period}}}};
+        json seg = {
+            {"text", g.text}, {"start_frame", g.start_frame}, {"end_frame", g.end_frame}, {"timing", timing}};
+        if (k > 0) seg["blend_frames"] = g.blend_frames;
+        if (k < q.segments.size() && !q.segments[k].mix_text.empty())
+            seg["mix"] = {{"text", q.segments[k].mix_text}, {"weight", q.segments[k].mix_weight}};
+        segs.push_back(seg);
+    }
+    return segs;
+}
+
+json generated_provenance_json(const GeneratedMotion& m, const GenerateRequest& q, const ModelInfo& info,
+                               const ProvenanceSources& src) {
+    json segs = generated_segments_json(m, q), req_segs = json::array();
+    for (size_t k = 0; k < m.segments.size() && k < q.segments.size(); ++k) {
+        const auto& p = q.segments[k];
+        json rs = {{"text", p.text}, {"frames", p.n_frames}, {"seed", p.seed}, {"guidance", p.guidance}};
+        if (!p.mix_text.empty()) rs["mix"] = {{"text", p.mix_text}, {"weight", p.mix_weight}};
+        req_segs.push_back(rs);
+    }
+    const int frames  = m.joints.n_frames;
+    const auto& first = q.segments.front();
+    json request      = {{"text", first.text},
+                         {"frames", frames},
+                         {"seconds", frames / q.fps},
+                         {"fps", q.fps},
+                         {"tempo", q.tempo},
+                         {"seed", first.seed},
+                         {"sampler", q.ddpm ? "ddpm" : "ddim"},
+                         {"steps", m.n_denoiser_calls},
+                         {"guidance", first.guidance},
+                         {"eta", q.eta},
+                         {"period_override", q.period},
+                         {"segments", req_segs},
+                         {"loop", q.loop},
+                         {"in_place", q.in_place},
+                         {"join_pose", q.join_pose},
+                         {"pose_guidance", q.pose_guidance},
+                         {"start_pose", src.start_pose},
+                         {"start_frame", src.start_frame},
+                         {"timeline", src.timeline}};
+    if (q.loop) request["loop_cycles"] = m.loop_cycles;
+    return {{"request", request},
+            {"model",
+             {{"name", info.name},
+              {"sha256", info.digest},
+              {"licence", info.licence},
+              {"file", std::filesystem::absolute(src.model_file).lexically_normal().string()}}},
+            {"program", {{"name", "phasefusion"}, {"version", src.program_version}}},
+            {"timing", segs.front()["timing"]}};
+}
+
+std::string format_generated_motion(MotionFormat format, const GeneratedMotion& m, const json& segments,
+                                    const json& provenance) {
+    const auto& sk = motion::t2m_skeleton();
+    switch (format) {
+        case MotionFormat::Bvh: {
+            io::JointsToBVHOptions bo;
+            bo.fps = m.fps;
+            return io::format_bvh(io::joints_to_bvh(m.joints, sk, bo));
+        }
+        case MotionFormat::Npy:
+            return io::format_npy_f32(
+                {static_cast<size_t>(m.features.n_frames), static_cast<size_t>(m.features.dim)},
+                std::span<const float>(m.features.values));
+        case MotionFormat::Json:
+            break;
+    }
+    return io::format_motion_json(m.joints, sk, m.fps, segments.dump(), provenance.dump());
+}
+
+std::string format_side_json(const json& segments, const json& provenance, const std::string& output_name) {
+    json side        = provenance;
+    side["segments"] = segments;
+    side["output"]   = output_name;
+    return side.dump(1) + "\n";
+}
+
+}  // namespace phasefusion::model

@@ -1,0 +1,42 @@
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "serve/serve_limits.h"
+
+namespace phasefusion::serve {
+
+struct ServeOptions {
+    std::filesystem::path model;  // a model file or folder (model::TextToMotion::load)
+    std::string host = "127.0.0.1";
+    int port         = 8080;        // 0: any free port
+    std::filesystem::path web_dir;  // the viewer's files; need not exist
+    ServeLimits limits;
+    std::string program_version;  // written into every output's provenance
+};
+
+// The HTTP API of docs/serve.md on cpp-httplib: routes, request limits, the job queue, streams,
+// metrics and the viewer's static files.
+class ApiServer {
+  public:
+    explicit ApiServer(ServeOptions options);  // loads the model once per worker
+    ~ApiServer();
+    ApiServer(const ApiServer&)            = delete;
+    ApiServer& operator=(const ApiServer&) = delete;
+
+    // Binds the socket; returns the port. BadInput (field --port) when it cannot.
+    int bind();
+    // Serves until stop(); then lets the jobs in flight finish and returns.
+    void run();
+    // From any thread, a signal watcher included: answers 503 to new work, ends the streams and
+    // stops listening.
+    void stop();
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace phasefusion::serve
