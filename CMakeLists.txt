@@ -44,10 +44,15 @@ add_subdirectory(src/phase)
 add_subdirectory(src/train)
 add_subdirectory(src/text)
 add_subdirectory(src/diffusion)
+add_subdirectory(src/infer)
 add_subdirectory(src/compose)
 add_subdirectory(src/model)
 add_subdirectory(src/eval)
+add_subdirectory(src/serve)
 add_subdirectory(apps/phasefusion)
+# The viewer (web/: page + three.js) -> build/web, which `serve` serves at /. Its own binary dir,
+# so that CMake's files stay out of the served folder.
+add_subdirectory(web ${PROJECT_BINARY_DIR}/web-cmake)
 
 if(PF_BUILD_TESTS)
     enable_testing()

@@ -29,3 +29,21 @@ if(PF_WITH_TORCH)
     pf_use_torch(bench_generate)
     pf_set_warnings(bench_generate)
 endif()
+
+if(PF_WITH_TORCH)
+    # The torch-free runtime beside libtorch: per-stage times, both configurations, exactness; JSON.
+    add_executable(bench_runtime runtime_bench.cpp)
+    target_link_libraries(bench_runtime PRIVATE pf_model pf_infer pf_diffusion pf_io pf_core)
+    pf_use_torch(bench_runtime)
+    pf_set_warnings(bench_runtime)
+endif()
+
+if(PF_WITH_TORCH)
+    # Load on `phasefusion serve` (docs/serve.md): mixed and malformed requests at several
+    # concurrencies, then 196-frame generations; one JSON object.
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+    add_executable(bench_serve serve_bench.cpp)
+    target_link_libraries(bench_serve PRIVATE PkgConfig::CPP_HTTPLIB Threads::Threads)
+    pf_set_warnings(bench_serve)
+endif()

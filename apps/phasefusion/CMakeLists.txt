@@ -28,6 +28,9 @@ add_executable(phasefusion
 target_include_directories(phasefusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(phasefusion PRIVATE pf_data pf_plot pf_text_tokenizer pf_model_file CLI11::CLI11)
 target_link_libraries(phasefusion PRIVATE pf_eval_metrics)
+# generate runs on the torch-free runtime (src/infer, model/infer_backend.h), with or without torch.
+target_sources(phasefusion PRIVATE cmd_generate.cpp)
+target_link_libraries(phasefusion PRIVATE pf_generate)
 # The PAE commands need libtorch; a torch-free build (sanitizers, fuzzing) has the rest.
 if(PF_WITH_TORCH)
     target_sources(phasefusion PRIVATE cmd_ablate_pae.cpp cmd_recon.cpp cmd_segments.cpp cmd_train_pae.cpp)
@@ -40,11 +43,14 @@ if(PF_WITH_TORCH)
     target_sources(phasefusion PRIVATE cmd_eval_diffusion.cpp cmd_sample.cpp cmd_train_diffusion.cpp)
     target_link_libraries(phasefusion PRIVATE pf_diffusion)
     # Text to motion with a model file (src/model).
-    target_sources(phasefusion PRIVATE cmd_eval_compose.cpp cmd_eval_generate.cpp cmd_evaluate.cpp cmd_generate.cpp cmd_pack_model.cpp)
+    target_sources(phasefusion PRIVATE cmd_eval_compose.cpp cmd_eval_generate.cpp cmd_evaluate.cpp cmd_pack_model.cpp)
     target_link_libraries(phasefusion PRIVATE pf_model pf_eval)
     # Guo et al. 2022's text-motion matching evaluator, trained on a dataset folder.
     target_sources(phasefusion PRIVATE cmd_train_evaluator.cpp)
     target_link_libraries(phasefusion PRIVATE pf_eval_guo)
+    # The HTTP API (src/serve, docs/serve.md).
+    target_sources(phasefusion PRIVATE cmd_serve.cpp)
+    target_link_libraries(phasefusion PRIVATE pf_serve)
 endif()
 pf_set_warnings(phasefusion)
 # README's commands run build/phasefusion: keep the binary at the top of the build folder.

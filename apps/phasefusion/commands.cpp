@@ -12,6 +12,7 @@ RunFn setup_export(CLI::App& app);
 RunFn setup_plot_loss(CLI::App& app);
 RunFn setup_tokenize(CLI::App& app);
 RunFn setup_metrics(CLI::App& app);
+RunFn setup_generate(CLI::App& app);
 #ifdef PF_HAVE_TORCH
 RunFn setup_train_pae(CLI::App& app);
 RunFn setup_recon(CLI::App& app);
@@ -20,7 +21,7 @@ RunFn setup_segments(CLI::App& app);
 RunFn setup_encode_text(CLI::App& app);
 RunFn setup_train_diffusion(CLI::App& app);
 RunFn setup_sample(CLI::App& app);
-RunFn setup_generate(CLI::App& app);
+RunFn setup_serve(CLI::App& app);
 RunFn setup_pack_model(CLI::App& app);
 RunFn setup_eval_generate(CLI::App& app);
 RunFn setup_eval_compose(CLI::App& app);
@@ -31,9 +32,11 @@ RunFn setup_train_evaluator(CLI::App& app);
 
 const std::vector<CommandSpec>& all_commands() {
     static const std::vector<CommandSpec> commands = {
-#ifdef PF_HAVE_TORCH
         {"generate", "Text -> motion (BVH, features npy or joints JSON): prompts in sequence, loops, any fps",
          setup_generate},
+#ifdef PF_HAVE_TORCH
+        {"serve", "An HTTP server: generate, endless streams with new prompts, the viewer (docs/serve.md)",
+         setup_serve},
 #endif
         {"import", "A folder of BVH files + a labels TSV -> a dataset folder in HumanML3D's layout",
          setup_import},

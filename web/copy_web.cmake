@@ -1,0 +1,16 @@
+# Run at build time by web/CMakeLists.txt: PF_WEB_SRC (web/) -> PF_WEB_OUT (build/web), then touch
+# PF_WEB_STAMP. The output folder is rebuilt from scratch so a file deleted from web/ is not served.
+set(_three "${PF_WEB_SRC}/node_modules/three")
+foreach(_f build/three.module.js build/three.core.js LICENSE)
+    if(NOT EXISTS "${_three}/${_f}")
+        message(FATAL_ERROR "web: ${_three}/${_f} is missing: the viewer needs three.js from npm. "
+                            "Run scripts/install-deps.sh (it runs `npm ci` in web/), or `cd web && npm ci`.")
+    endif()
+endforeach()
+file(REMOVE_RECURSE "${PF_WEB_OUT}")
+file(GLOB _pages "${PF_WEB_SRC}/*.html" "${PF_WEB_SRC}/*.css")
+file(COPY ${_pages} DESTINATION "${PF_WEB_OUT}")
+file(COPY "${PF_WEB_SRC}/js" DESTINATION "${PF_WEB_OUT}" FILES_MATCHING PATTERN "*.js")
+file(COPY "${_three}/build/three.module.js" "${_three}/build/three.core.js" DESTINATION "${PF_WEB_OUT}/vendor")
+file(COPY_FILE "${_three}/LICENSE" "${PF_WEB_OUT}/vendor/three.LICENSE")
+file(TOUCH "${PF_WEB_STAMP}")
