@@ -121,7 +121,8 @@ void plot_transitions(const std::string& dir, const nlohmann::json& t) {
 RunFn setup_evaluate(CLI::App& app) {
     struct Flags {
         std::string model, evaluator, data, split = "test", lengths = "1,3", modes = "repetition,generative",
-                                            guidance = "2.5", steps = "50", json, markdown, plot_dir;
+                                            guidance = "2.5", steps = std::to_string(model::kDefaultSteps),
+                                            json, markdown, plot_dir;
         eval::EvaluationOptions o;
     };
     auto f = std::make_shared<Flags>();

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "model/text_to_motion.h"
+
 namespace phasefusion::eval {
 
 // The paper's table 1 on our data (`phasefusion evaluate`), Guo et al.'s protocol: per replication,
@@ -22,8 +24,8 @@ struct EvaluationOptions {
     std::string split              = "test";
     std::vector<int> lengths       = {1, 3};
     std::vector<std::string> modes = {"repetition", "generative"};
-    std::vector<double> guidance   = {2.5};  // a sweep: one table per value
-    std::vector<int> steps         = {50};   // a sweep: one table per value
+    std::vector<double> guidance   = {2.5};                   // a sweep: one table per value
+    std::vector<int> steps         = {model::kDefaultSteps};  // a sweep: one table per value
     int replications               = 3;
     uint64_t seed                  = 0;
     int max_clips                  = 0;  // 0: all
