@@ -82,10 +82,26 @@ void write_file_atomic(const fs::path& target, std::string_view bytes) {
 std::string read_file(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw_io(path, "cannot open");
+    // A regular file: one allocation of its size and one read, instead of a stream growing its
+    // buffer (each growth a copy plus fresh pages). Anything else (a pipe, /proc, a file that changes
+    // size under us) falls back to reading until the end.
+    std::error_code ec;
+    const auto size = fs::is_regular_file(path, ec) ? fs::file_size(path, ec) : std::uintmax_t{0};
+    std::string out;
+    if (!ec && size > 0) {
+        out.resize(static_cast<size_t>(size));
+        in.read(out.data(), static_cast<std::streamsize>(out.size()));
+        if (in.bad()) throw_io(path, "cannot read");
+        out.resize(static_cast<size_t>(in.gcount()));
+        if (in.gcount() < static_cast<std::streamsize>(size)) return out;  // it shrank: that is all
+        if (in.peek() == std::char_traits<char>::eof()) return out;
+        // It grew: the rest below.
+    }
     std::ostringstream ss;
     ss << in.rdbuf();
     if (in.bad()) throw_io(path, "cannot read");
-    return std::move(ss).str();
+    if (out.empty()) return std::move(ss).str();
+    return out + std::move(ss).str();
 }
 
 AtomicDirectory::AtomicDirectory(fs::path target, bool overwrite)

@@ -7,6 +7,14 @@
 
 #include "core/error.h"
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <cpuid.h>
+#include <immintrin.h>
+#define PF_SHA256_X86 1
+#else
+#define PF_SHA256_X86 0
+#endif
+
 namespace phasefusion {
 
 namespace {
@@ -25,13 +33,8 @@ constexpr uint32_t rotr(uint32_t x, int n) {
     return (x >> n) | (x << (32 - n));
 }
 
-}  // namespace
-
-Sha256::Sha256()
-    : h_{0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19},
-      buf_{} {}
-
-void Sha256::block(const uint8_t* p) {
+// One block of the portable compression function.
+void compress_portable(uint32_t* state, const uint8_t* p) {
     uint32_t w[64];
     for (int i = 0; i < 16; ++i)
         w[i] = static_cast<uint32_t>(p[4 * i]) << 24 | static_cast<uint32_t>(p[4 * i + 1]) << 16 |
@@ -41,7 +44,8 @@ void Sha256::block(const uint8_t* p) {
         const uint32_t s1 = rotr(w[i - 2], 17) ^ rotr(w[i - 2], 19) ^ (w[i - 2] >> 10);
         w[i]              = w[i - 16] + s0 + w[i - 7] + s1;
     }
-    uint32_t a = h_[0], b = h_[1], c = h_[2], d = h_[3], e = h_[4], f = h_[5], g = h_[6], h = h_[7];
+    uint32_t a = state[0], b = state[1], c = state[2], d = state[3], e = state[4], f = state[5], g = state[6],
+             h = state[7];
     for (int i = 0; i < 64; ++i) {
         const uint32_t t1 =
             h + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) + kRound[i] + w[i];
@@ -55,30 +59,126 @@ void Sha256::block(const uint8_t* p) {
         b                 = a;
         a                 = t1 + t2;
     }
-    h_[0] += a;
-    h_[1] += b;
-    h_[2] += c;
-    h_[3] += d;
-    h_[4] += e;
-    h_[5] += f;
-    h_[6] += g;
-    h_[7] += h;
+    state[0] += a;
+    state[1] += b;
+    state[2] += c;
+    state[3] += d;
+    state[4] += e;
+    state[5] += f;
+    state[6] += g;
+    state[7] += h;
+}
+
+#if PF_SHA256_X86
+// The SHA extensions (Intel SDM, SHA256RNDS2/MSG1/MSG2). sha256rnds2 does two rounds and wants
+// the eight working variables split as {A, B, E, F} and {C, D, G, H}, A and C in the top lane
+// (as 32-bit lanes from lane 0: {F, E, B, A} and {H, G, D, C}); its third operand holds W[t] + K[t]
+// for the two rounds in its low lanes. sha256msg1 adds sigma0 of the next word to four words, and
+// sha256msg2 adds sigma1 of the words two before, which completes the schedule
+// W[t] = sigma1(W[t-2]) + W[t-7] + sigma0(W[t-15]) + W[t-16] four words at a time.
+__attribute__((target("sha,sse4.1,ssse3"))) void compress_sha_ni(uint32_t* state, const uint8_t* p,
+                                                                 size_t n_blocks) {
+    // The state from {A, B, C, D}, {E, F, G, H} to the instructions' layout.
+    const __m128i abcd = _mm_loadu_si128(reinterpret_cast<const __m128i*>(state));
+    const __m128i efgh = _mm_loadu_si128(reinterpret_cast<const __m128i*>(state + 4));
+    const __m128i badc = _mm_shuffle_epi32(abcd, 0xB1);      // {B, A, D, C}
+    const __m128i hgfe = _mm_shuffle_epi32(efgh, 0x1B);      // {H, G, F, E}
+    __m128i abef       = _mm_alignr_epi8(badc, hgfe, 8);     // {F, E, B, A}
+    __m128i cdgh       = _mm_blend_epi16(hgfe, badc, 0xF0);  // {H, G, D, C}
+    // Message words are big-endian: swap the bytes of each 32-bit lane.
+    const __m128i swap = _mm_set_epi8(12, 13, 14, 15, 8, 9, 10, 11, 4, 5, 6, 7, 0, 1, 2, 3);
+
+    for (size_t i_block = 0; i_block < n_blocks; ++i_block, p += 64) {
+        const __m128i abef_in = abef, cdgh_in = cdgh;
+        __m128i w[4];  // w[g % 4] = W[4g .. 4g+3]
+        for (int g = 0; g < 4; ++g)
+            w[g] = _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * g)), swap);
+#pragma GCC unroll 16
+        for (int g = 0; g < 16; ++g) {
+            __m128i& cur = w[g % 4];  // holds W[4g-16 ..] until replaced
+            if (g >= 4) {
+                const __m128i& prev1 = w[(g + 3) % 4];  // W[4g-4 ..]
+                const __m128i& prev2 = w[(g + 2) % 4];  // W[4g-8 ..]
+                // W[4g-16 ..] + sigma0(W[4g-15 ..]) + W[4g-7 ..], then + sigma1 of the words two before.
+                const __m128i partial = _mm_add_epi32(_mm_sha256msg1_epu32(cur, w[(g + 1) % 4]),
+                                                      _mm_alignr_epi8(prev1, prev2, 4));
+                cur                   = _mm_sha256msg2_epu32(partial, prev1);
+            }
+            const __m128i wk =
+                _mm_add_epi32(cur, _mm_loadu_si128(reinterpret_cast<const __m128i*>(kRound + 4 * g)));
+            __m128i next = _mm_sha256rnds2_epu32(cdgh, abef, wk);
+            cdgh         = abef;
+            abef         = next;
+            next         = _mm_sha256rnds2_epu32(cdgh, abef, _mm_shuffle_epi32(wk, 0x0E));
+            cdgh         = abef;
+            abef         = next;
+        }
+        abef = _mm_add_epi32(abef, abef_in);
+        cdgh = _mm_add_epi32(cdgh, cdgh_in);
+    }
+
+    const __m128i abfe = _mm_shuffle_epi32(abef, 0x1B);  // {A, B, E, F}
+    const __m128i ghcd = _mm_shuffle_epi32(cdgh, 0xB1);  // {G, H, C, D}
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(state), _mm_blend_epi16(abfe, ghcd, 0xF0));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(state + 4), _mm_alignr_epi8(ghcd, abfe, 8));
+}
+
+bool cpu_has_sha_ni() {
+    unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+    if (!__get_cpuid(1, &eax, &ebx, &ecx, &edx)) return false;
+    const bool ssse3 = ecx & (1u << 9), sse41 = ecx & (1u << 19);
+    if (!__get_cpuid_count(7, 0, &eax, &ebx, &ecx, &edx)) return false;
+    return ssse3 && sse41 && (ebx & (1u << 29));
+}
+#endif
+
+}  // namespace
+
+Sha256::Sha256(Backend backend)
+    : h_{0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19},
+      buf_{},
+      use_sha_ni_(backend == Backend::Fastest && accelerated()) {}
+
+bool Sha256::accelerated() {
+#if PF_SHA256_X86
+    static const bool has = cpu_has_sha_ni();
+    return has;
+#else
+    return false;
+#endif
+}
+
+void Sha256::blocks(const uint8_t* p, size_t n_blocks) {
+#if PF_SHA256_X86
+    if (use_sha_ni_) {
+        compress_sha_ni(h_, p, n_blocks);
+        return;
+    }
+#endif
+    for (size_t i = 0; i < n_blocks; ++i) compress_portable(h_, p + 64 * i);
 }
 
 void Sha256::update(const void* data, size_t n) {
     auto p = static_cast<const uint8_t*>(data);
     total_ += n;
-    while (n > 0) {
+    if (n == 0) return;  // data may be null then
+    if (buf_len_ > 0) {
         const size_t take = std::min(n, sizeof buf_ - buf_len_);
         std::memcpy(buf_ + buf_len_, p, take);
         buf_len_ += take;
         p += take;
         n -= take;
-        if (buf_len_ == sizeof buf_) {
-            block(buf_);
-            buf_len_ = 0;
-        }
+        if (buf_len_ < sizeof buf_) return;
+        blocks(buf_, 1);
+        buf_len_ = 0;
     }
+    // Whole blocks straight from the input, the rest into the buffer.
+    const size_t n_blocks = n / 64;
+    if (n_blocks > 0) blocks(p, n_blocks);
+    p += 64 * n_blocks;
+    n -= 64 * n_blocks;
+    if (n > 0) std::memcpy(buf_, p, n);
+    buf_len_ = n;
 }
 
 std::string Sha256::hex() {

@@ -27,7 +27,8 @@ add_library(pf_infer STATIC
     pae_decoder.cpp
     phase_sampler.cpp
     text_encoder.cpp
-    transformer_layer.cpp)
+    transformer_layer.cpp
+    weights.cpp)
 target_link_libraries(pf_infer PUBLIC pf_random pf_diffusion_config pf_text_words pf_io pf_core
                                PRIVATE ${PF_BLAS_TARGET})
 pf_set_warnings(pf_infer)

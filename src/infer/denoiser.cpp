@@ -35,9 +35,9 @@ Denoiser Denoiser::read(const io::BundleReader& r, const std::string& p, const d
     d.pose_in_    = Linear::read(r, p + "pose_in", pose_dim, D);
     d.latent_in_  = Linear::read(r, p + "latent_in", n_phases, D);
     d.latent_out_ = Linear::read(r, p + "latent_out", D, n_phases);
-    d.null_text_  = r.f32(p + "null_text", {D});
-    d.null_pose_  = r.f32(p + "null_pose", {D});
-    d.positions_  = r.f32(p + "positions", {6, D});
+    d.null_text_  = read_weights(r, p + "null_text", {D});
+    d.null_pose_  = read_weights(r, p + "null_pose", {D});
+    d.positions_  = read_weights(r, p + "positions", {6, D});
     for (int i = 0; i < c.n_layers; ++i)
         d.layers_.push_back(
             TransformerLayer::read(r, p + "encoder.layers." + std::to_string(i) + ".", D, c.n_heads));

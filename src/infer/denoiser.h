@@ -31,7 +31,7 @@ class Denoiser {
   private:
     int d_ = 0, M_ = 0;
     Linear step1_, step2_, text_in_, pose_in_, latent_in_, latent_out_;
-    std::vector<float> null_text_, null_pose_, positions_;  // [d], [d], [6, d]
+    Weights null_text_, null_pose_, positions_;  // [d], [d], [6, d]
     std::vector<TransformerLayer> layers_;
 };
 

@@ -32,8 +32,8 @@ Linear Linear::read(const io::BundleReader& r, const std::string& name, int in, 
                     "expected a matrix [out, in]");
     l.out    = static_cast<int>(t.shape[0]);
     l.in     = static_cast<int>(t.shape[1]);
-    l.weight = r.f32(name + ".weight", {out, in});
-    l.bias   = r.f32(name + ".bias", {l.out});
+    l.weight = read_weights(r, name + ".weight", {out, in});
+    l.bias   = read_weights(r, name + ".bias", {l.out});
     return l;
 }
 
@@ -53,7 +53,7 @@ void LayerNorm::forward(float* x, int rows) const {
 }
 
 LayerNorm LayerNorm::read(const io::BundleReader& r, const std::string& name, int dim) {
-    return {r.f32(name + ".weight", {dim}), r.f32(name + ".bias", {dim})};
+    return {read_weights(r, name + ".weight", {dim}), read_weights(r, name + ".bias", {dim})};
 }
 
 void gelu_inplace(float* x, size_t n) {

@@ -5,9 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace phasefusion::io {
-class BundleReader;
-}
+#include "infer/weights.h"
 
 namespace phasefusion::infer {
 
@@ -18,8 +16,8 @@ namespace phasefusion::infer {
 // torch.nn.Linear: y [rows, out] = x [rows, in] W^T + b, W [out, in] as the module stores it.
 struct Linear {
     int in = 0, out = 0;
-    std::vector<float> weight;  // [out, in]
-    std::vector<float> bias;    // [out]
+    Weights weight;  // [out, in]
+    Weights bias;    // [out]
 
     void forward(const float* x, int rows, float* y) const;
     // NAME.weight and NAME.bias of `r`; in/out < 0 take the file's sizes, else must match them.
@@ -27,7 +25,7 @@ struct Linear {
 };
 
 struct LayerNorm {
-    std::vector<float> weight, bias;         // [dim]
+    Weights weight, bias;                    // [dim]
     void forward(float* x, int rows) const;  // in place
     static LayerNorm read(const io::BundleReader& r, const std::string& name, int dim);
 };

@@ -16,17 +16,24 @@ PAEDecoder::Conv PAEDecoder::read_conv(const io::BundleReader& r, const std::str
                     (Where{r.source(), 0, "entry " + name + ".weight"}),
                     "expected a 1-D convolution [out, in, odd kernel]");
     Conv c;
-    c.out                = static_cast<int>(t.shape[0]);
-    c.in                 = static_cast<int>(t.shape[1]);
-    c.kernel             = static_cast<int>(t.shape[2]);
-    std::vector<float> w = r.f32(name + ".weight", t.shape);
-    c.weight.resize(w.size());
-    for (int o = 0; o < c.out; ++o)
-        for (int i = 0; i < c.in; ++i)
-            for (int j = 0; j < c.kernel; ++j)
-                c.weight[(static_cast<size_t>(o) * c.kernel + j) * c.in + i] =
-                    w[(static_cast<size_t>(o) * c.in + i) * c.kernel + j];
-    c.bias = r.f32(name + ".bias", {c.out});
+    c.out    = static_cast<int>(t.shape[0]);
+    c.in     = static_cast<int>(t.shape[1]);
+    c.kernel = static_cast<int>(t.shape[2]);
+    // Read as the file has it, [out, in, kernel], then each output's [in, kernel] block transposed
+    // in place through a small buffer: no second copy of the whole matrix.
+    const size_t n = r.f32_size(name + ".weight", t.shape), n_block = static_cast<size_t>(c.in) * c.kernel;
+    c.weight = Weights::make(n, [&](float* w) {
+        r.f32_into(name + ".weight", t.shape, std::span(w, n));
+        std::vector<float> block(n_block);
+        for (int o = 0; o < c.out; ++o) {
+            float* dst = w + o * n_block;
+            std::copy(dst, dst + n_block, block.begin());
+            for (int i = 0; i < c.in; ++i)
+                for (int j = 0; j < c.kernel; ++j)
+                    dst[static_cast<size_t>(j) * c.in + i] = block[static_cast<size_t>(i) * c.kernel + j];
+        }
+    });
+    c.bias = read_weights(r, name + ".bias", {c.out});
     return c;
 }
 
@@ -80,11 +87,11 @@ void PAEDecoder::signal(const float* X, const float* k, const uint8_t* periodic,
     }
 }
 
-void PAEDecoder::conv(const Conv& c, const float* x, int T, float* y) {
+void PAEDecoder::conv(const Conv& c, const float* x, int T, float* y, std::vector<float>& col) {
     const int K = c.kernel, pad = K / 2, in = c.in;
     // Blocks of frames keep the im2col buffer in cache (256 frames x 5 x 256 channels = 1.3 MB).
     constexpr int kBlock = 256;
-    std::vector<float> col(static_cast<size_t>(std::min(T, kBlock)) * K * in);
+    col.resize(std::max(col.size(), static_cast<size_t>(std::min(T, kBlock)) * K * in));
     for (int t0 = 0; t0 < T; t0 += kBlock) {
         const int n = std::min(kBlock, T - t0);
         for (int t = 0; t < n; ++t)
@@ -101,7 +108,8 @@ void PAEDecoder::conv(const Conv& c, const float* x, int T, float* y) {
 }
 
 void PAEDecoder::decode_signal(const float* s, int T, float* out) const {
-    std::vector<float> a, b;
+    // One im2col buffer for all layers: a fresh 1.3 MB per layer costs its page faults every time.
+    std::vector<float> a, b, col;
     const float* x = s;
     for (size_t i = 0; i < layers_.size(); ++i) {
         const bool last = i + 1 == layers_.size();
@@ -111,7 +119,7 @@ void PAEDecoder::decode_signal(const float* s, int T, float* out) const {
             buf.resize(static_cast<size_t>(T) * layers_[i].out);
             y = buf.data();
         }
-        conv(layers_[i], x, T, y);
+        conv(layers_[i], x, T, y, col);
         if (!last) elu_inplace(y, static_cast<size_t>(T) * layers_[i].out);
         x = y;
     }

@@ -4,9 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace phasefusion::io {
-class BundleReader;
-}
+#include "infer/weights.h"
 
 namespace phasefusion::infer {
 
@@ -34,12 +32,13 @@ class PAEDecoder {
   private:
     struct Conv {
         int in = 0, out = 0, kernel = 0;
-        std::vector<float> weight;  // [out, kernel, in]: im2col row order (frame-major)
-        std::vector<float> bias;
+        Weights weight;  // [out, kernel, in]: im2col row order (frame-major)
+        Weights bias;
     };
     static Conv read_conv(const io::BundleReader& r, const std::string& name);
     // x [T, in] -> y [T, out], replicate padding, as nn.Conv1d(padding K/2, padding_mode replicate).
-    static void conv(const Conv& c, const float* x, int T, float* y);
+    // col: the im2col scratch, grown as needed.
+    static void conv(const Conv& c, const float* x, int T, float* y, std::vector<float>& col);
 
     bool sin_only_ = false;
     std::vector<float> frequencies_, mean_, std_;

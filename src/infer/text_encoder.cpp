@@ -23,14 +23,14 @@ TextEncoder TextEncoder::read(const io::BundleReader& r, const std::string& p,
     auto view               = r.tensor(table);
     PF_EXPECT_INPUT(view.shape == (std::vector<int64_t>{V, width}), (Where{r.source(), 0, "entry " + table}),
                     "expected [{}, {}] (the vocabulary's words)", V, width);
-    if (view.dtype == io::BundleDType::F16) {
-        t.vectors_f16_.resize(static_cast<size_t>(V * width));
-        std::memcpy(t.vectors_f16_.data(), view.data.data(), t.vectors_f16_.size() * 2);
-    } else {
-        t.vectors_f32_ = r.f32(table, {V, width});
-    }
+    if (view.dtype == io::BundleDType::F16)
+        t.vectors_f16_ = ConstArray<uint16_t>::make(static_cast<size_t>(V * width), [&](uint16_t* out) {
+            std::memcpy(out, view.data.data(), view.data.size());
+        });
+    else
+        t.vectors_f32_ = read_weights(r, table, {V, width});
     if (t.word_dim_ > 0) t.word_proj_ = Linear::read(r, p + "word_proj", t.word_dim_, t.dim_);
-    t.positions_ = r.f32(p + "positions", {t.max_tokens_, t.dim_});
+    t.positions_ = read_weights(r, p + "positions", {t.max_tokens_, t.dim_});
     for (int i = 0; i < c.text_layers; ++i)
         t.layers_.push_back(
             TransformerLayer::read(r, p + "encoder.layers." + std::to_string(i) + ".", t.dim_, c.text_heads));
@@ -48,7 +48,7 @@ std::vector<float> TextEncoder::encode(const std::string& caption) const {
         const size_t from = static_cast<size_t>(ids[i]) * width;
         float* dst        = &rows[static_cast<size_t>(i) * width];
         if (!vectors_f16_.empty())
-            for (int c = 0; c < width; ++c) dst[c] = io::half_to_float(vectors_f16_[from + c]);
+            io::half_to_float(&vectors_f16_[from], dst, width);
         else
             std::memcpy(dst, &vectors_f32_[from], width * sizeof(float));
     }

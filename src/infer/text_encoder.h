@@ -28,10 +28,10 @@ class TextEncoder {
     int dim_ = 0, word_dim_ = 0, max_tokens_ = 0;
     // word_dim_ > 0: frozen vectors [V, word_dim] kept in half precision when the file has them so
     // (widened per word: a caption reads a few of 28k rows), then word_proj_. Else embeddings [V, dim].
-    std::vector<uint16_t> vectors_f16_;
-    std::vector<float> vectors_f32_;
+    ConstArray<uint16_t> vectors_f16_;
+    Weights vectors_f32_;
     Linear word_proj_;
-    std::vector<float> positions_;  // [max_tokens, dim]
+    Weights positions_;  // [max_tokens, dim]
     std::vector<TransformerLayer> layers_;
     Linear out_;
     LayerNorm norm_;

@@ -18,8 +18,8 @@ TransformerLayer TransformerLayer::read(const io::BundleReader& r, const std::st
     // nn.MultiheadAttention keeps q, k, v in one [3d, d] matrix, not a Linear of its own.
     t.in_proj_.in     = d;
     t.in_proj_.out    = 3 * d;
-    t.in_proj_.weight = r.f32(p + "self_attn.in_proj_weight", {3 * d, d});
-    t.in_proj_.bias   = r.f32(p + "self_attn.in_proj_bias", {3 * d});
+    t.in_proj_.weight = read_weights(r, p + "self_attn.in_proj_weight", {3 * d, d});
+    t.in_proj_.bias   = read_weights(r, p + "self_attn.in_proj_bias", {3 * d});
     t.out_proj_       = Linear::read(r, p + "self_attn.out_proj", d, d);
     t.linear1_        = Linear::read(r, p + "linear1", d, -1);
     t.linear2_        = Linear::read(r, p + "linear2", t.linear1_.out, d);

@@ -9,5 +9,7 @@ add_library(pf_io STATIC
     motion_npy.cpp
     npy.cpp
     rig_map.cpp)
-target_link_libraries(pf_io PUBLIC pf_motion)
+# zlib for the CRC-32 of bundle entries (the same checksum, several bytes per step).
+find_package(ZLIB REQUIRED)
+target_link_libraries(pf_io PUBLIC pf_motion PRIVATE ZLIB::ZLIB)
 pf_set_warnings(pf_io)

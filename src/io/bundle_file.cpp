@@ -1,8 +1,14 @@
 #include "io/bundle_file.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
 #include <algorithm>
-#include <array>
 #include <bit>
+#include <cerrno>
 #include <charconv>
 #include <cstring>
 #include <nlohmann/json.hpp>
@@ -10,6 +16,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/huge_pages.h"
 #include "io/float16.h"
 
 namespace phasefusion::io {
@@ -21,17 +28,6 @@ static_assert(std::endian::native == std::endian::little, "bundles are little-en
 constexpr uint64_t kMaxHeaderBytes      = 100'000'000;
 constexpr std::string_view kMetadataKey = "__metadata__";
 constexpr std::string_view kCrcPrefix   = "crc32.";
-
-constexpr std::array<uint32_t, 256> make_crc_table() {
-    std::array<uint32_t, 256> table{};
-    for (uint32_t i = 0; i < 256; ++i) {
-        uint32_t c = i;
-        for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-        table[i] = c;
-    }
-    return table;
-}
-constexpr auto kCrcTable = make_crc_table();
 
 std::string shape_string(const std::vector<int64_t>& shape) {
     std::string s = "[";
@@ -54,6 +50,50 @@ bool is_reserved_key(std::string_view key) {
 
 std::string crc_hex(uint32_t crc) {
     return fmt::format("{:08x}", crc);
+}
+
+// The whole file in memory with as few page faults as the machine allows (core/huge_pages.h): read
+// into huge pages where the kernel has them (a dozen faults and one copy), else mapped read-only and
+// populated up front (one call, no copy; on a virtual machine its first read still faults per
+// 4 KiB page, which is why it comes second). Empty where neither applies: not a regular file (a
+// pipe), empty, or a size that changed under us; the caller then reads it as a stream.
+struct FileBytes {
+    std::shared_ptr<const void> owner;
+    std::string_view bytes;
+};
+
+FileBytes read_whole_file(int fd, size_t n) {
+    std::shared_ptr<void> buffer = map_huge_pages(n);
+    char* p                      = static_cast<char*>(buffer.get());
+    for (size_t got = 0; got < n;) {
+        const ssize_t k = ::read(fd, p + got, n - got);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) return {};  // an error, or the file shrank
+        got += static_cast<size_t>(k);
+    }
+    char extra = 0;
+    if (::read(fd, &extra, 1) != 0) return {};  // it grew
+    return {std::move(buffer), std::string_view(p, n)};
+}
+
+FileBytes map_whole_file(int fd, size_t n) {
+    void* p = ::mmap(nullptr, n, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (p == MAP_FAILED) return {};
+    return {std::shared_ptr<const void>(p, [n](const void* q) { ::munmap(const_cast<void*>(q), n); }),
+            std::string_view(static_cast<const char*>(p), n)};
+}
+
+FileBytes load_file(const std::filesystem::path& path) {
+    struct Fd {
+        int fd;
+        ~Fd() {
+            if (fd >= 0) ::close(fd);  // a mapping keeps the file
+        }
+    } file{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+    struct stat st {};
+    if (file.fd < 0 || ::fstat(file.fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size <= 0) return {};
+    const auto n = static_cast<size_t>(st.st_size);
+    return huge_pages_enabled() ? read_whole_file(file.fd, n) : map_whole_file(file.fd, n);
 }
 
 }  // namespace
@@ -102,9 +142,11 @@ std::optional<BundleDType> parse_dtype(std::string_view name) {
 }
 
 uint32_t crc32(std::span<const std::byte> bytes) {
-    uint32_t c = 0xFFFFFFFFu;
-    for (std::byte b : bytes) c = kCrcTable[(c ^ static_cast<uint8_t>(b)) & 0xFF] ^ (c >> 8);
-    return c ^ 0xFFFFFFFFu;
+    // zlib's is the same CRC (IEEE 802.3, reflected, initial and final XOR 0xFFFFFFFF), sliced over
+    // several bytes at a time: a 16 MB model checks in a few ms instead of 40.
+    if (bytes.empty()) return 0;
+    return static_cast<uint32_t>(
+        ::crc32_z(0, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<z_size_t>(bytes.size())));
 }
 
 // ---- writer ----
@@ -198,10 +240,21 @@ void BundleWriter::write(const std::filesystem::path& path) const {
 // ---- reader ----
 
 BundleReader BundleReader::open(const std::filesystem::path& path) {
-    return parse(read_file(path), path.string());
+    FileBytes file = load_file(path);
+    if (!file.owner) return parse(read_file(path), path.string());
+    return parse_view(file.bytes, std::move(file.owner), path.string());
 }
 
 BundleReader BundleReader::parse(std::string bytes, std::string source) {
+    // On the heap, so that the view stays put when the reader moves (a short string's bytes live in
+    // the string object itself).
+    auto owned                  = std::make_shared<const std::string>(std::move(bytes));
+    const std::string_view view = *owned;
+    return parse_view(view, std::move(owned), std::move(source));
+}
+
+BundleReader BundleReader::parse_view(std::string_view bytes, std::shared_ptr<const void> owner,
+                                      std::string source) {
     const Where header_where{source, 0, "header"};
     auto entry_where = [&](std::string_view name) { return Where{source, 0, fmt::format("entry {}", name)}; };
     auto meta_where  = [&](std::string_view key) {
@@ -311,7 +364,8 @@ BundleReader BundleReader::parse(std::string bytes, std::string source) {
     PF_EXPECT_INPUT(at == n_data, header_where, "the data section is {} bytes but the entries end at {}",
                     n_data, at);
 
-    r.bytes_ = std::move(bytes);
+    r.owner_ = std::move(owner);
+    r.bytes_ = bytes;
     for (const std::string& name : r.order_) {
         const Where where = entry_where(name);
         auto crc          = r.metadata(std::string(kCrcPrefix) + name);
@@ -352,8 +406,8 @@ BundleReader::TensorView BundleReader::tensor(std::string_view name) const {
     return TensorView{e.dtype, e.shape, std::as_bytes(std::span(bytes_.data() + e.begin, e.n_bytes))};
 }
 
-std::vector<float> BundleReader::f32(std::string_view name,
-                                     const std::vector<int64_t>& expected_shape) const {
+const BundleReader::Entry& BundleReader::f32_entry(std::string_view name,
+                                                   const std::vector<int64_t>& expected_shape) const {
     const Entry& e    = entry(name);
     const Where where = {source_, 0, fmt::format("entry {}", name)};
     PF_EXPECT_INPUT(e.dtype == BundleDType::F32 || e.dtype == BundleDType::F16, where,
@@ -362,18 +416,35 @@ std::vector<float> BundleReader::f32(std::string_view name,
     for (size_t i = 0; ok && i < e.shape.size(); ++i)
         ok = expected_shape[i] < 0 || expected_shape[i] == e.shape[i];
     PF_EXPECT_INPUT(ok, where, "expected {}, got {}", shape_string(expected_shape), shape_string(e.shape));
-    if (e.dtype == BundleDType::F16) {
-        std::vector<float> out(e.n_bytes / 2);
-        for (size_t i = 0; i < out.size(); ++i) {
-            uint16_t h;
-            std::memcpy(&h, bytes_.data() + e.begin + 2 * i, 2);
-            out[i] = half_to_float(h);
-        }
-        return out;
-    }
-    std::vector<float> out(e.n_bytes / sizeof(float));
-    if (e.n_bytes > 0) std::memcpy(out.data(), bytes_.data() + e.begin, e.n_bytes);
+    return e;
+}
+
+void BundleReader::convert_f32(const Entry& e, std::span<float> out) const {
+    if (e.dtype == BundleDType::F16)
+        half_to_float(bytes_.data() + e.begin, out.data(), out.size());
+    else if (!out.empty())
+        std::memcpy(out.data(), bytes_.data() + e.begin, out.size_bytes());
+}
+
+std::vector<float> BundleReader::f32(std::string_view name,
+                                     const std::vector<int64_t>& expected_shape) const {
+    const Entry& e = f32_entry(name, expected_shape);
+    std::vector<float> out(e.n_bytes / dtype_size(e.dtype));
+    convert_f32(e, out);
     return out;
+}
+
+size_t BundleReader::f32_size(std::string_view name, const std::vector<int64_t>& expected_shape) const {
+    const Entry& e = f32_entry(name, expected_shape);
+    return e.n_bytes / dtype_size(e.dtype);
+}
+
+void BundleReader::f32_into(std::string_view name, const std::vector<int64_t>& expected_shape,
+                            std::span<float> out) const {
+    const Entry& e = f32_entry(name, expected_shape);
+    const size_t n = e.n_bytes / dtype_size(e.dtype);
+    PF_CHECK(out.size() == n, "entry {} has {} values, the buffer {}", name, n, out.size());
+    convert_f32(e, out);
 }
 
 std::string BundleReader::bytes(std::string_view name) const {
@@ -381,7 +452,7 @@ std::string BundleReader::bytes(std::string_view name) const {
     PF_EXPECT_INPUT(e.dtype == BundleDType::U8 && e.shape.size() == 1,
                     (Where{source_, 0, fmt::format("entry {}", name)}), "expected U8 [n], got {} {}",
                     dtype_name(e.dtype), shape_string(e.shape));
-    return bytes_.substr(e.begin, e.n_bytes);
+    return std::string(bytes_.substr(e.begin, e.n_bytes));
 }
 
 }  // namespace phasefusion::io

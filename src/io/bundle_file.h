@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -75,12 +76,18 @@ class BundleWriter {
 // A whole bundle in memory, validated completely by open()/parse() (framing, header, layout,
 // format and version, checksums); errors are BadInput with Where{file, 0, "header" | "entry NAME" |
 // "__metadata__.KEY"}. Lookups of missing or mismatched entries throw BadInput the same way.
-// Immutable after construction, so const use from several threads is safe.
+// Immutable after construction, so const use from several threads is safe. Copies share the bytes
+// (they stay valid while any copy lives).
 class BundleReader {
   public:
+    // Reads the file into huge pages where the kernel has them, else maps it read-only (no copy), and
+    // reads it as a stream where it cannot be mapped (empty, a pipe). A mapped file must not be
+    // truncated in place while a reader lives (our writers replace files by rename, which is safe).
     static BundleReader open(const std::filesystem::path& path);
     static BundleReader parse(std::string bytes, std::string source);
 
+    // The whole file as read: to hash it without reading it again.
+    std::string_view file_bytes() const { return bytes_; }
     const std::string& json() const { return json_; }
     std::optional<std::string> metadata(std::string_view key) const;
     bool has(std::string_view name) const;
@@ -96,6 +103,12 @@ class BundleReader {
     // Checks dtype F32 (or F16, widened) and the shape (an expected size < 0 matches any size), e.g.
     // "entry pae.w: expected [64, 66, 61], got [64, 63, 61]".
     std::vector<float> f32(std::string_view name, const std::vector<int64_t>& expected_shape) const;
+    // For callers that keep weights in memory of their own (no vector, no zero fill): f32_size makes
+    // f32()'s checks and returns its number of values; f32_into makes them and writes the values into
+    // `out`, which must hold exactly that many (Internal otherwise).
+    size_t f32_size(std::string_view name, const std::vector<int64_t>& expected_shape) const;
+    void f32_into(std::string_view name, const std::vector<int64_t>& expected_shape,
+                  std::span<float> out) const;
     std::string bytes(std::string_view name) const;  // a U8 [n] entry
 
   private:
@@ -106,10 +119,16 @@ class BundleReader {
         size_t n_bytes;
     };
     BundleReader() = default;
+    // Validates `bytes`, which `owner` keeps alive (a mapping or a string).
+    static BundleReader parse_view(std::string_view bytes, std::shared_ptr<const void> owner,
+                                   std::string source);
     const Entry& entry(std::string_view name) const;
+    const Entry& f32_entry(std::string_view name, const std::vector<int64_t>& expected_shape) const;
+    void convert_f32(const Entry& e, std::span<float> out) const;  // out: e's element count
 
     std::string source_;
-    std::string bytes_;
+    std::shared_ptr<const void> owner_;
+    std::string_view bytes_;  // the whole file, owned by owner_
     std::string json_;
     std::map<std::string, std::string, std::less<>> metadata_;
     std::map<std::string, Entry, std::less<>> entries_;

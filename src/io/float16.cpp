@@ -2,6 +2,14 @@
 
 #include <cstring>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <cpuid.h>
+#include <immintrin.h>
+#define PF_FLOAT16_X86 1
+#else
+#define PF_FLOAT16_X86 0
+#endif
+
 namespace phasefusion::io {
 
 uint16_t float_to_half(float value) {
@@ -53,6 +61,60 @@ float half_to_float(uint16_t bits) {
     float out;
     std::memcpy(&out, &f, sizeof out);
     return out;
+}
+
+namespace {
+
+void half_to_float_scalar(const unsigned char* in, float* out, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+        uint16_t h;
+        std::memcpy(&h, in + 2 * i, sizeof h);
+        out[i] = half_to_float(h);
+    }
+}
+
+#if PF_FLOAT16_X86
+bool cpu_has_f16c() {
+    unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+    if (!__get_cpuid(1, &eax, &ebx, &ecx, &edx)) return false;
+    const bool f16c = ecx & (1u << 29), avx = ecx & (1u << 28), osxsave = ecx & (1u << 27);
+    if (!(f16c && avx && osxsave)) return false;
+    // The OS must save the YMM registers (XCR0 bits 1 and 2: SSE and AVX state).
+    unsigned xcr0_lo = 0, xcr0_hi = 0;
+    __asm__("xgetbv" : "=a"(xcr0_lo), "=d"(xcr0_hi) : "c"(0));
+    return (xcr0_lo & 0x6u) == 0x6u;
+}
+
+__attribute__((target("f16c,avx"))) void half_to_float_f16c(const unsigned char* in, float* out, size_t n) {
+    // vcvtph2ps quiets signalling NaNs (sets the top mantissa bit); half_to_float keeps the bits.
+    // Such lanes (exponent 31, top mantissa bit clear, rest nonzero) are redone in scalar code: they
+    // never occur in trained weights, so the check costs two compares per eight values.
+    const __m128i exp_quiet = _mm_set1_epi16(0x7e00), exp_only = _mm_set1_epi16(0x7c00);
+    const __m128i payload = _mm_set1_epi16(0x01ff), zero = _mm_setzero_si128();
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m128i h = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 2 * i));
+        _mm256_storeu_ps(out + i, _mm256_cvtph_ps(h));
+        const __m128i signalling = _mm_andnot_si128(_mm_cmpeq_epi16(_mm_and_si128(h, payload), zero),
+                                                    _mm_cmpeq_epi16(_mm_and_si128(h, exp_quiet), exp_only));
+        if (_mm_movemask_epi8(signalling) != 0) half_to_float_scalar(in + 2 * i, out + i, 8);
+    }
+    half_to_float_scalar(in + 2 * i, out + i, n - i);
+}
+#endif
+
+}  // namespace
+
+void half_to_float(const void* in, float* out, size_t n) {
+    const auto* bytes = static_cast<const unsigned char*>(in);
+#if PF_FLOAT16_X86
+    static const bool has_f16c = cpu_has_f16c();
+    if (has_f16c) {
+        half_to_float_f16c(bytes, out, n);
+        return;
+    }
+#endif
+    half_to_float_scalar(bytes, out, n);
 }
 
 }  // namespace phasefusion::io

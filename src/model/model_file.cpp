@@ -1,5 +1,6 @@
 #include "model/model_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
@@ -213,7 +214,8 @@ PackSummary pack_model(const PackOptions& o) {
 }
 
 ModelInfo read_model_info(const fs::path& file) {
-    return read_model_info(io::BundleReader::open(file), file, sha256_file(file));
+    const io::BundleReader r = io::BundleReader::open(file);
+    return read_model_info(r, file, sha256_hex(r.file_bytes()));
 }
 
 ModelInfo read_model_info(const io::BundleReader& r, const fs::path& file, std::string digest) {
@@ -238,6 +240,10 @@ ModelInfo read_model_info(const io::BundleReader& r, const fs::path& file, std::
             if (c.is_string()) m.captions.push_back(c.get<std::string>());
     if (r.has("diffusion.text.vocabulary")) {
         const std::string v = r.bytes("diffusion.text.vocabulary");
+        // One allocation for the ~30k words instead of doubling (each growth copies and touches new
+        // pages).
+        const auto n_lines = static_cast<size_t>(std::count(v.begin(), v.end(), '\n')) + 1;
+        m.vocabulary.reserve(n_lines > 2 ? n_lines - 2 : 0);
         size_t pos = 0, line = 0;
         while (pos <= v.size()) {
             size_t end = v.find('\n', pos);

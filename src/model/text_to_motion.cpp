@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 
 #include "compose/frame_clock.h"
 #include "compose/phase_mix.h"
 #include "compose/root_motion.h"
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/runtime.h"
 #include "core/sha256.h"
@@ -30,13 +30,16 @@ TextToMotion::~TextToMotion()                                  = default;
 TextToMotion TextToMotion::load(const fs::path& model) {
     PF_EXPECT_INPUT(fs::exists(model), (Where{model.string(), 0, "--model"}), "no such file");
     if (fs::is_directory(model)) return from_backend(InferBackend::load(model), model);
-    // One read of the file for its digest, its description and the weights.
-    std::string bytes        = read_file(model);
-    std::string digest       = sha256_hex(bytes);
-    const io::BundleReader r = io::BundleReader::parse(std::move(bytes), model.string());
-    auto impl                = std::make_unique<Impl>();
-    impl->info               = read_model_info(r, model, std::move(digest));
-    impl->backend            = std::make_unique<InferBackend>(infer::InferModel::from_packed(r));
+    // One read of the file for its digest, its description and the weights. The digest is a pass
+    // over every byte (~10 ms for 16 MB even with the SHA extensions): on a second thread while the
+    // weights are converted. On unwinding the future waits for it before the reader goes.
+    const io::BundleReader r = io::BundleReader::open(model);
+    std::future<std::string> digest =
+        std::async(std::launch::async | std::launch::deferred, [&r] { return sha256_hex(r.file_bytes()); });
+    auto impl         = std::make_unique<Impl>();
+    impl->info        = read_model_info(r, model, "");
+    impl->backend     = std::make_unique<InferBackend>(infer::InferModel::from_packed(r));
+    impl->info.digest = digest.get();
     return TextToMotion(std::move(impl));
 }
 

@@ -47,6 +47,8 @@ WordVocabulary WordVocabulary::from_captions(const std::vector<std::string>& cap
 
 WordVocabulary WordVocabulary::parse(std::string_view text, const std::string& source) {
     WordVocabulary v;
+    // The bundled model's list is 28k words, parsed on every generate: one allocation each.
+    v.words_.reserve(static_cast<size_t>(std::count(text.begin(), text.end(), '\n')) + 1);
     size_t pos = 0;
     while (pos < text.size()) {
         size_t end = text.find('\n', pos);
@@ -66,6 +68,7 @@ WordVocabulary WordVocabulary::parse(std::string_view text, const std::string& s
 
 void WordVocabulary::build_index() {
     index_.clear();
+    index_.reserve(words_.size());
     for (size_t i = 0; i < words_.size(); ++i) index_.emplace(words_[i], static_cast<int>(i));
 }
 

@@ -1,11 +1,15 @@
 // SHA-256 against the FIPS 180-2 example vectors, lengths around the padding boundaries (55/56 and
-// 119/120 bytes need an extra block), incremental updates in uneven chunks, and sha256_file.
+// 119/120 bytes need an extra block), incremental updates in uneven chunks, and sha256_file; the
+// vectors on both the portable code and the SHA extensions (where the CPU has them), and the two
+// against each other on random inputs.
 #include "core/sha256.h"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "support/temp_dir.h"
@@ -13,17 +17,37 @@
 namespace phasefusion {
 namespace {
 
-TEST(Sha256, FipsExampleVectors) {
-    EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-    EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-    EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),  // 56 bytes
-              "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
-    EXPECT_EQ(sha256_hex("abcdefghbcdefghicdefghijdefghijkefghijklfghijklmghijklmnhijklmnoijklmnopjklmnopqklm"
-                         "nopqrlmnopqrsmnopqrstnopqrstu"),  // 112 bytes
-              "cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1");
+using Backend = Sha256::Backend;
+
+std::string hex_of(std::string_view bytes, Backend backend) {
+    Sha256 s(backend);
+    s.update(bytes);
+    return s.hex();
 }
 
-TEST(Sha256, LengthsAroundThePaddingBoundaries) {
+// Portable always; Fastest is the SHA extensions where the CPU has them (else portable again).
+class Sha256Backends : public ::testing::TestWithParam<Backend> {};
+
+INSTANTIATE_TEST_SUITE_P(Sha256, Sha256Backends, ::testing::Values(Backend::Portable, Backend::Fastest),
+                         [](const auto& param_info) {
+                             return std::string(param_info.param == Backend::Portable ? "Portable"
+                                                                                      : "Fastest");
+                         });
+
+TEST_P(Sha256Backends, FipsExampleVectors) {
+    const Backend b = GetParam();
+    EXPECT_EQ(hex_of("", b), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+    EXPECT_EQ(hex_of("abc", b), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+    EXPECT_EQ(hex_of("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq", b),  // 56 bytes
+              "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+    EXPECT_EQ(hex_of("abcdefghbcdefghicdefghijdefghijkefghijklfghijklmghijklmnhijklmnoijklmnopjklmnopqklm"
+                     "nopqrlmnopqrsmnopqrstnopqrstu",
+                     b),  // 112 bytes
+              "cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1");
+    EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
+TEST_P(Sha256Backends, LengthsAroundThePaddingBoundaries) {
     // Python: hashlib.sha256(b'x' * n).hexdigest()
     const std::pair<size_t, const char*> cases[] = {
         {55, "d5e285683cd4efc02d021a5c62014694958901005d6f71e89e0989fac77e4072"},
@@ -34,14 +58,15 @@ TEST(Sha256, LengthsAroundThePaddingBoundaries) {
         {119, "000b48d4edf0fa7bee3c6236ecd2785baa5db4eeb8bb54341b029e0d9fa5fb0c"},
         {120, "13f05a0b594787f5ecd315edc96141bd3243203d1b7d4f0836f37308b276ba98"},
     };
-    for (const auto& [n, want] : cases) EXPECT_EQ(sha256_hex(std::string(n, 'x')), want) << n << " bytes";
+    for (const auto& [n, want] : cases)
+        EXPECT_EQ(hex_of(std::string(n, 'x'), GetParam()), want) << n << " bytes";
 }
 
-TEST(Sha256, OneMillionAFedInUnevenChunks) {
+TEST_P(Sha256Backends, OneMillionAFedInUnevenChunks) {
     const char* want = "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0";
     const std::string block(5000, 'a');
     const size_t chunks[] = {1, 63, 64, 65, 0, 7, 1000, 127, 4093, 3};
-    Sha256 s;
+    Sha256 s(GetParam());
     size_t fed = 0;
     for (size_t i = 0; fed < 1000000; ++i) {
         const size_t n = std::min(chunks[i % std::size(chunks)], size_t{1000000} - fed);
@@ -49,7 +74,31 @@ TEST(Sha256, OneMillionAFedInUnevenChunks) {
         fed += n;
     }
     EXPECT_EQ(s.hex(), want);
-    EXPECT_EQ(sha256_hex(std::string(1000000, 'a')), want);
+    EXPECT_EQ(hex_of(std::string(1000000, 'a'), GetParam()), want);
+}
+
+TEST(Sha256, PortableAndAcceleratedAgreeOnRandomInputs) {
+    if (!Sha256::accelerated()) GTEST_SKIP() << "this CPU has no SHA extensions";
+    std::mt19937 rng(20240611);
+    std::uniform_int_distribution<int> byte(0, 255), length(0, 5000);
+    std::string bytes;
+    for (int trial = 0; trial < 400; ++trial) {
+        const size_t n = trial < 130 ? static_cast<size_t>(trial) : static_cast<size_t>(length(rng));
+        bytes.resize(n);
+        for (char& c : bytes) c = static_cast<char>(byte(rng));
+        ASSERT_EQ(hex_of(bytes, Backend::Fastest), hex_of(bytes, Backend::Portable)) << n << " bytes";
+    }
+    // The same input fed in random pieces (buffered partial blocks between whole-block runs).
+    bytes.resize(5000);
+    for (char& c : bytes) c = static_cast<char>(byte(rng));
+    Sha256 fast(Backend::Fastest), portable(Backend::Portable);
+    for (size_t at = 0; at < bytes.size();) {
+        const size_t n = std::min(bytes.size() - at, static_cast<size_t>(length(rng) % 300));
+        fast.update(bytes.data() + at, n);
+        portable.update(bytes.data() + at, n);
+        at += n;
+    }
+    EXPECT_EQ(fast.hex(), portable.hex());
 }
 
 TEST(Sha256, ChunkedUpdatesEqualOneShotForEverySplitPoint) {

@@ -1,17 +1,21 @@
 // The torch-free runtime (src/infer) on its own: the shared noise generator's stream and
-// statistics, the schedule table against the golden values of the torch schedule's test, the
-// decoder's im2col convolution against a direct one, and text -> joints on the bundled model
-// (deterministic per seed, finite, seeds differ). Agreement with libtorch: infer_exactness_test.
+// statistics, the schedule table against the golden values of the torch schedule's test, weight
+// memory (alignment, sharing, the reader's errors), the decoder's im2col convolution against a
+// direct one, and text -> joints on the bundled model (deterministic per seed, finite, seeds
+// differ). Agreement with libtorch: infer_exactness_test.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <vector>
 
+#include "core/error.h"
 #include "infer/normal_rng.h"
 #include "infer/pae_decoder.h"
 #include "infer/phase_sampler.h"
+#include "infer/weights.h"
 #include "io/bundle_file.h"
 #include "model/model_file.h"
 #include "model/text_to_motion.h"
@@ -125,6 +129,52 @@ TEST(PAEDecoder, Im2colConvolutionMatchesADirectOne) {
             err = std::max(err,
                            std::abs(y[static_cast<size_t>(t) * D + c] - (x[c * T + t] * std[c] + mean[c])));
     EXPECT_LT(err, 1e-4);
+}
+
+TEST(Weights, ArraysAreAlignedSharedAndOutliveTheirBlockMates) {
+    // Small arrays share blocks, large ones get their own; every one is 64-byte aligned, holds what
+    // fill wrote, and stays valid while any copy lives.
+    std::vector<Weights> arrays;
+    for (size_t n : {size_t{1}, size_t{3}, size_t{1000}, size_t{300000}, size_t{2} << 20, size_t{17}}) {
+        arrays.push_back(Weights::make(n, [&](float* out) {
+            for (size_t i = 0; i < n; ++i) out[i] = static_cast<float>(i % 1000) + 0.5f;
+        }));
+    }
+    for (const Weights& w : arrays) {
+        EXPECT_EQ(reinterpret_cast<uintptr_t>(w.data()) % 64, 0u);
+        for (size_t i = 0; i < w.size(); i += 997) ASSERT_EQ(w[i], static_cast<float>(i % 1000) + 0.5f);
+    }
+    const Weights kept = arrays[2];
+    arrays.clear();
+    ASSERT_EQ(kept.size(), 1000u);
+    EXPECT_EQ(kept[999], 999.5f);
+    EXPECT_EQ(*(kept.end() - 1), 999.5f);
+    EXPECT_TRUE(Weights::make(0, [](float*) { FAIL() << "fill called for nothing"; }).empty());
+}
+
+TEST(Weights, ReadWeightsIsF32WithTheSameErrors) {
+    io::BundleWriter w;
+    w.add_f16("h", {2, 3}, std::vector<float>{1, 2, 3, 4, 5, 6.5f});
+    w.add_f32("f", {2}, std::vector<float>{-1.25f, 8});
+    w.add_bytes("u", "xyz");
+    const auto r    = io::BundleReader::parse(w.serialize(), "w.pfb");
+    const Weights h = read_weights(r, "h", {2, -1}), f = read_weights(r, "f", {2});
+    EXPECT_EQ(std::vector<float>(h.begin(), h.end()), r.f32("h", {2, -1}));
+    EXPECT_EQ(std::vector<float>(f.begin(), f.end()), r.f32("f", {2}));
+    auto message = [](auto&& read) {
+        try {
+            read();
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("nothing thrown");
+    };
+    for (const auto& [name, shape] : std::vector<std::pair<std::string, std::vector<int64_t>>>{
+             {"h", {3, 2}}, {"u", {3}}, {"missing", {1}}}) {
+        const std::string want = message([&] { (void)r.f32(name, shape); });
+        EXPECT_NE(want, "nothing thrown");
+        EXPECT_EQ(message([&] { (void)read_weights(r, name, shape); }), want);
+    }
 }
 
 std::filesystem::path bundled_model() {

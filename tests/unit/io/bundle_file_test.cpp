@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -39,6 +40,28 @@ TEST(BundleFile, Crc32MatchesTheStandardCheckValue) {
     EXPECT_EQ(crc_of("123456789"), "cbf43926");
     EXPECT_EQ(crc_of(""), "00000000");
     EXPECT_EQ(crc_of(f32_bytes({1.f, 2.f})), "2e3fa576");  // Python: zlib.crc32(struct.pack('<2f', 1, 2))
+}
+
+// The bitwise definition (IEEE 802.3, reflected), against the library one on lengths and offsets
+// that exercise its several-bytes-per-step paths and their tails.
+TEST(BundleFile, Crc32EqualsTheBitwiseDefinition) {
+    auto reference = [](std::string_view bytes) {
+        uint32_t c = 0xFFFFFFFFu;
+        for (char ch : bytes) {
+            c ^= static_cast<uint8_t>(ch);
+            for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+        }
+        return c ^ 0xFFFFFFFFu;
+    };
+    std::string bytes(70000, '\0');
+    uint32_t x = 12345;
+    for (char& c : bytes) c = static_cast<char>((x = x * 1103515245u + 12345u) >> 24);
+    for (size_t offset : {0, 1, 3, 7})
+        for (size_t n : {0, 1, 2, 7, 8, 31, 32, 33, 255, 1000, 4097, 69990}) {
+            const std::string_view v = std::string_view(bytes).substr(offset, n);
+            EXPECT_EQ(crc32(std::as_bytes(std::span(v.data(), v.size()))), reference(v))
+                << "offset " << offset << ", " << n << " bytes";
+        }
 }
 
 TEST(BundleFile, DTypeNamesRoundTrip) {
@@ -322,6 +345,58 @@ TEST(BundleFile, F16EntriesReadBackAsF32WithinHalfPrecision) {
     uint16_t first = 0;
     std::memcpy(&first, t.data.data(), 2);
     EXPECT_EQ(first, 0x2e66);
+}
+
+// open() reads the file into memory of its own (huge pages or a read-only mapping); parse() owns a
+// string. Both give the same reader, file_bytes() is the file, and copies keep the bytes alive after
+// the original (and the file on disk) are gone.
+TEST(BundleFile, OpenedAndParsedReadersAgreeAndCopiesOutliveTheOriginal) {
+    test::TempDir dir;
+    std::vector<float> big(10007);  // the bulk F16 path and its tail
+    for (size_t i = 0; i < big.size(); ++i) big[i] = static_cast<float>(i % 977) * 0.125f - 50.f;
+    BundleWriter w;
+    w.set_json(R"({"kind":"test"})");
+    w.add_bytes("odd", "xyz");  // the next entry starts unaligned
+    w.add_f16("big", {static_cast<int64_t>(big.size())}, big);
+    w.add_f32("small", {2}, std::vector<float>{1.5f, -2.f});
+    w.write(dir / "m.pfb");
+    const std::string file = read_file(dir / "m.pfb");
+
+    std::optional<BundleReader> copy;
+    {
+        const BundleReader opened = BundleReader::open(dir / "m.pfb");
+        const BundleReader parsed = BundleReader::parse(file, "m.pfb");
+        EXPECT_EQ(opened.file_bytes(), file);
+        EXPECT_EQ(parsed.file_bytes(), file);
+        EXPECT_NE(static_cast<const void*>(opened.file_bytes().data()),
+                  static_cast<const void*>(file.data()));
+        EXPECT_EQ(opened.f32("big", {-1}), parsed.f32("big", {-1}));
+        EXPECT_EQ(opened.f32("big", {-1}), big);  // multiples of 1/8 below 2048 are exact halves
+        std::vector<float> into(big.size());
+        opened.f32_into("big", {-1}, into);
+        EXPECT_EQ(into, big);
+        EXPECT_EQ(opened.f32_size("big", {-1}), big.size());
+        copy = opened;
+    }
+    std::filesystem::remove(dir / "m.pfb");
+    BundleReader moved = std::move(*copy);
+    copy.reset();
+    EXPECT_EQ(moved.file_bytes(), file);
+    EXPECT_EQ(moved.json(), R"({"kind":"test"})");
+    EXPECT_EQ(moved.bytes("odd"), "xyz");
+    EXPECT_EQ(moved.f32("small", {2}), (std::vector<float>{1.5f, -2.f}));
+    EXPECT_EQ(moved.source(), (dir / "m.pfb").string());
+
+    // An empty file is read as a stream, with the same error as before.
+    write_file_atomic(dir / "empty.pfb", "");
+    try {
+        BundleReader::open(dir / "empty.pfb");
+        FAIL() << "accepted an empty file";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::BadInput);
+        EXPECT_EQ(e.where().field, "header");
+    }
+    EXPECT_THROW(BundleReader::open(dir / "missing.pfb"), Error);
 }
 
 TEST(BundleFile, WriterRejectsProgrammingErrors) {

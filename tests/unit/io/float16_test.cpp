@@ -1,6 +1,7 @@
 // IEEE 754 binary16 conversion: known bit patterns (rounding to nearest even in the normal and the
-// subnormal range, overflow, NaN, signed zero), every half value widened exactly, and a sweep over
-// float bit patterns checking that the chosen half is the nearest one.
+// subnormal range, overflow, NaN, signed zero), every half value widened exactly, a sweep over
+// float bit patterns checking that the chosen half is the nearest one, and the bulk conversion
+// (F16C where the CPU has it) bit for bit against the scalar one.
 #include "io/float16.h"
 
 #include <gtest/gtest.h>
@@ -8,7 +9,9 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
+#include <vector>
 
 namespace phasefusion::io {
 namespace {
@@ -151,6 +154,39 @@ TEST(Float16, ChoosesTheNearestHalfAcrossTheFloatRange) {
         if (h > 0 && err == std::abs(x - half_value(static_cast<uint16_t>(h - 1))) && err > 0) {
             ASSERT_EQ(h & 1u, 0u) << "tie not to even at " << x;
         }
+    }
+}
+
+TEST(Float16, BulkConversionIsBitIdenticalToScalarForEveryHalf) {
+    // Every half, NaN payloads (quiet and signalling, both signs), subnormals and infinities
+    // included, from an odd byte offset (bundle entries may be unaligned) and with lengths that
+    // leave a remainder after the 8-wide vector loop.
+    std::vector<uint16_t> halves(65536);
+    for (uint32_t i = 0; i <= 0xffffu; ++i) halves[i] = static_cast<uint16_t>(i);
+    std::vector<unsigned char> bytes(2 * halves.size() + 1);
+    std::memcpy(bytes.data() + 1, halves.data(), 2 * halves.size());
+    for (size_t n : {size_t{0}, size_t{1}, size_t{7}, size_t{8}, size_t{9}, size_t{65535}, size_t{65536}}) {
+        for (const void* in :
+             {static_cast<const void*>(halves.data()), static_cast<const void*>(bytes.data() + 1)}) {
+            std::vector<float> out(n + 1, -1.f);
+            half_to_float(in, out.data(), n);
+            for (size_t i = 0; i < n; ++i)
+                ASSERT_EQ(std::bit_cast<uint32_t>(out[i]), std::bit_cast<uint32_t>(half_to_float(halves[i])))
+                    << "half 0x" << std::hex << i << " of " << std::dec << n;
+            ASSERT_EQ(out[n], -1.f) << "wrote past the end, n " << n;
+        }
+    }
+    // Signalling NaNs keep their bits (the hardware conversion would quiet them) wherever they fall
+    // in a vector of eight.
+    for (size_t at = 0; at < 8; ++at) {
+        std::vector<uint16_t> in(16, 0x3c00);
+        in[at]     = 0x7c01;
+        in[at + 8] = 0xfd55;
+        std::vector<float> out(16);
+        half_to_float(in.data(), out.data(), in.size());
+        EXPECT_EQ(std::bit_cast<uint32_t>(out[at]), 0x7f802000u) << at;
+        EXPECT_EQ(std::bit_cast<uint32_t>(out[at + 8]), 0xffaaa000u) << at;
+        EXPECT_EQ(out[(at + 1) % 8], 1.f);
     }
 }
 
