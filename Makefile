@@ -19,10 +19,12 @@ test: build
 	ctest --preset $(PRESET)
 	$(MAKE) --no-print-directory asan-suite
 
-# The main job: text in, motion out with the bundled model. Builds only the phasefusion binary.
-demo: deps
-	cmake --preset $(PRESET)
-	cmake --build --preset $(PRESET) --target phasefusion
+# The main job: text in, motion out with the bundled model. Installs and builds only what
+# generation needs: the torch-free phasefusion binary (no libtorch, no tests; the demo preset).
+demo:
+	./scripts/install-deps.sh --runtime
+	cmake --preset demo
+	cmake --build --preset demo
 	./scripts/demo.sh $(DEMO)
 
 asan: deps asan-suite

@@ -11,47 +11,54 @@ if(GIT_FOUND)
 endif()
 configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
+# The driver both executables share: the command table, global flags, errors and exit codes.
+add_library(pf_cli_driver STATIC cli_driver.cpp command_list.cpp ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+target_include_directories(pf_cli_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pf_cli_driver PUBLIC pf_core CLI11::CLI11)
+pf_set_warnings(pf_cli_driver)
+
+# `phasefusion`: never links libtorch (issue 19). Generation (src/infer), serve and the data tools
+# run here; the training commands run in phasefusion-torch beside it (command.h).
 add_executable(phasefusion
     main.cpp
     commands.cpp
+    torch_executable.cpp
     cmd_export.cpp
     cmd_features.cpp
+    cmd_generate.cpp
     cmd_import.cpp
-    cmd_merge.cpp
-    cmd_render.cpp
     cmd_info.cpp
+    cmd_merge.cpp
     cmd_metrics.cpp
     cmd_plot_loss.cpp
     cmd_recover.cpp
-    cmd_tokenize.cpp
-    ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
-target_include_directories(phasefusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(phasefusion PRIVATE pf_data pf_plot pf_text_tokenizer pf_model_file CLI11::CLI11)
-target_link_libraries(phasefusion PRIVATE pf_eval_metrics)
-# generate runs on the torch-free runtime (src/infer, model/infer_backend.h), with or without torch.
-target_sources(phasefusion PRIVATE cmd_generate.cpp)
-target_link_libraries(phasefusion PRIVATE pf_generate)
-# The PAE commands need libtorch; a torch-free build (sanitizers, fuzzing) has the rest.
-if(PF_WITH_TORCH)
-    target_sources(phasefusion PRIVATE cmd_ablate_pae.cpp cmd_recon.cpp cmd_segments.cpp cmd_train_pae.cpp)
-    target_link_libraries(phasefusion PRIVATE pf_phase)
-    target_compile_definitions(phasefusion PRIVATE PF_HAVE_TORCH=1)
-    # CLIP's text tower: encode-text checks a user's archive.
-    target_sources(phasefusion PRIVATE cmd_encode_text.cpp)
-    target_link_libraries(phasefusion PRIVATE pf_clip)
-    # The diffusion commands (paper 3.3, 3.4).
-    target_sources(phasefusion PRIVATE cmd_eval_diffusion.cpp cmd_sample.cpp cmd_train_diffusion.cpp)
-    target_link_libraries(phasefusion PRIVATE pf_diffusion)
-    # Text to motion with a model file (src/model).
-    target_sources(phasefusion PRIVATE cmd_eval_compose.cpp cmd_eval_generate.cpp cmd_evaluate.cpp cmd_pack_model.cpp)
-    target_link_libraries(phasefusion PRIVATE pf_model pf_eval)
-    # Guo et al. 2022's text-motion matching evaluator, trained on a dataset folder.
-    target_sources(phasefusion PRIVATE cmd_train_evaluator.cpp)
-    target_link_libraries(phasefusion PRIVATE pf_eval_guo)
-    # The HTTP API (src/serve, docs/serve.md).
-    target_sources(phasefusion PRIVATE cmd_serve.cpp)
-    target_link_libraries(phasefusion PRIVATE pf_serve)
-endif()
+    cmd_render.cpp
+    cmd_sample.cpp
+    cmd_serve.cpp
+    cmd_tokenize.cpp)
+target_link_libraries(phasefusion PRIVATE pf_cli_driver pf_data pf_plot pf_text_tokenizer pf_model_file
+                                          pf_eval_metrics pf_generate pf_serve)
 pf_set_warnings(phasefusion)
+
+# `phasefusion-torch`: the commands that train or evaluate on libtorch.
+if(PF_WITH_TORCH)
+    add_executable(phasefusion-torch
+        torch_main.cpp
+        torch_commands.cpp
+        cmd_ablate_pae.cpp cmd_recon.cpp cmd_segments.cpp cmd_train_pae.cpp
+        # CLIP's text tower: encode-text checks a user's archive.
+        cmd_encode_text.cpp
+        # The diffusion commands (paper 3.3, 3.4); sample for models with a CLIP text encoder.
+        cmd_eval_diffusion.cpp cmd_sample.cpp cmd_train_diffusion.cpp
+        # Text to motion with a model file (src/model).
+        cmd_eval_compose.cpp cmd_eval_generate.cpp cmd_evaluate.cpp cmd_pack_model.cpp
+        # Guo et al. 2022's text-motion matching evaluator, trained on a dataset folder.
+        cmd_train_evaluator.cpp)
+    target_link_libraries(phasefusion-torch PRIVATE pf_cli_driver pf_plot pf_phase pf_clip pf_diffusion pf_model pf_eval
+                                                    pf_eval_guo pf_io)
+    target_compile_definitions(phasefusion-torch PRIVATE PF_HAVE_TORCH=1)
+    pf_set_warnings(phasefusion-torch)
+    set_target_properties(phasefusion-torch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+endif()
 # README's commands run build/phasefusion: keep the binary at the top of the build folder.
 set_target_properties(phasefusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

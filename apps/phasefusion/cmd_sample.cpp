@@ -2,6 +2,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "cli_driver.h"
 #include "command.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -12,6 +13,9 @@
 #include "model/sample_motion.h"
 #include "motion/hml_layout.h"
 #include "motion/hml_recover.h"
+#ifndef PF_HAVE_TORCH
+#include "torch_executable.h"
+#endif
 
 namespace phasefusion::cli {
 
@@ -96,7 +100,13 @@ RunFn setup_sample(CLI::App& app) {
             bar->advance(1);
             if (done == total) bar->finish();
         };
-        auto result         = model::sample_motion(f->model, q);
+#ifdef PF_HAVE_TORCH
+        auto result = model::sample_motion_torch(f->model, q);
+#else
+        // The torch-free runtime reads the built-in text encoder; CLIP's text tower runs on libtorch.
+        if (model::model_text_encoder(f->model) == "clip") run_in_torch_executable(invocation_args());
+        auto result = model::sample_motion(f->model, q);
+#endif
         const int n_calls   = result.n_calls;
         const auto& feats   = result.features;
         double period       = result.period_frames;

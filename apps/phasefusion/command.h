@@ -9,15 +9,30 @@ namespace phasefusion::cli {
 
 // One subcommand: its file registers the options on `app` and returns the function that runs it.
 // The run function returns the process exit code; errors are thrown as phasefusion::Error.
-using RunFn = std::function<int()>;
+using RunFn   = std::function<int()>;
+using SetupFn = std::function<RunFn(CLI::App&)>;
 
-struct CommandSpec {
+// Which executable runs a command. `phasefusion` never loads libtorch (issue 19): it runs the
+// generation side itself and hands the training side to `phasefusion-torch` beside it, so that a
+// user types `phasefusion CMD` for everything and pays for libtorch only where it is used.
+enum class Runtime { TorchFree, Torch };
+
+struct CommandInfo {
     std::string name;
     std::string summary;
-    std::function<RunFn(CLI::App&)> setup;
+    Runtime runtime;
 };
 
-// Every subcommand, in the order `phasefusion --help` lists them.
-const std::vector<CommandSpec>& all_commands();
+// Every subcommand of both executables, in the order `phasefusion --help` lists them. Torch-free,
+// so the front end can list and forward the training commands without linking them.
+const std::vector<CommandInfo>& command_list();
+
+// The setups one executable links, by command name (commands.cpp for `phasefusion`,
+// torch_commands.cpp for `phasefusion-torch`).
+struct CommandSetup {
+    std::string name;
+    SetupFn setup;
+};
+const std::vector<CommandSetup>& linked_commands();
 
 }  // namespace phasefusion::cli

@@ -19,7 +19,7 @@ int runtime_threads() {
     return n > 0 ? static_cast<int>(n) : 1;
 }
 
-void ensure_runtime_environment(int /*argc*/, char** argv) {
+bool set_runtime_environment() {
     bool changed = false;
     if (!std::getenv("OMP_WAIT_POLICY")) {
         ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
@@ -29,6 +29,11 @@ void ensure_runtime_environment(int /*argc*/, char** argv) {
         ::setenv("OMP_NUM_THREADS", std::to_string(runtime_threads()).c_str(), 1);
         changed = true;
     }
+    return changed;
+}
+
+void ensure_runtime_environment(int /*argc*/, char** argv) {
+    const bool changed    = set_runtime_environment();
     const char* no_reexec = std::getenv("PHASEFUSION_NO_REEXEC");
     if (!changed || (no_reexec && std::string(no_reexec) == "1")) return;
     ::execv("/proc/self/exe", argv);

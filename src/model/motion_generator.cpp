@@ -90,15 +90,12 @@ std::vector<motion::FeatureFrames> MotionGenerator::generate(const MotionRequest
 }  // namespace phasefusion::model
 
 // sample_motion.h
-#include <nlohmann/json.hpp>
-
 #include "core/runtime.h"
-#include "io/bundle_file.h"
 #include "model/sample_motion.h"
 
 namespace phasefusion::model {
 
-SampleMotionResult sample_motion(const std::filesystem::path& model_dir, const SampleMotionRequest& q) {
+SampleMotionResult sample_motion_torch(const std::filesystem::path& model_dir, const SampleMotionRequest& q) {
     torch::set_num_threads(q.threads > 0 ? q.threads : runtime_threads());
     auto gen = MotionGenerator::load(model_dir, {q.clip_archive, q.clip_vocab});
     MotionRequest r;
@@ -122,17 +119,6 @@ SampleMotionResult sample_motion(const std::filesystem::path& model_dir, const S
     // The period decode() used, not the model's field (0 on models that predate it).
     out.period_frames = q.period_frames > 0 ? q.period_frames : default_period_frames(gen.model());
     return out;
-}
-
-int model_pose_dim(const std::filesystem::path& model_dir) {
-    // The bundle's JSON alone: no weights, no CLIP archive needed.
-    const fs::path path = fs::is_directory(model_dir) ? model_dir / kDiffusionModelFile : model_dir;
-    PF_EXPECT_INPUT(fs::exists(path), (Where{path.string(), 0, ""}),
-                    "no diffusion model here; run 'phasefusion train-diffusion' first");
-    auto j = nlohmann::json::parse(io::BundleReader::open(path).json(), nullptr, false);
-    PF_EXPECT_INPUT(j.is_object() && j.contains("pose_dim") && j["pose_dim"].is_number_integer(),
-                    (Where{path.string(), 0, "pose_dim"}), "not a diffusion model file");
-    return j["pose_dim"].get<int>();
 }
 
 }  // namespace phasefusion::model

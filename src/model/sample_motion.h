@@ -10,8 +10,8 @@
 
 namespace phasefusion::model {
 
-// The torch-free face of generation for front ends (the CLI links torch but its files need not
-// include it): one caption -> raw features, through MotionGenerator.
+// `phasefusion sample`: one caption -> raw features over n_frames at one period, from a model folder
+// (pae.pfb + diffusion.pfb) or a packed model file, without the composition of text_to_motion.h.
 struct SampleMotionRequest {
     std::string text;
     std::vector<float> start_pose;  // raw [D], or empty: no pose
@@ -35,9 +35,16 @@ struct SampleMotionResult {
     int n_calls          = 0;        // denoising steps run
 };
 
+// On the torch-free runtime (src/infer; pf_generate). Models with the built-in text encoder only.
 SampleMotionResult sample_motion(const std::filesystem::path& model_dir, const SampleMotionRequest& request);
+// On libtorch (MotionGenerator; pf_model): every model, CLIP ones too (clip_archive, clip_vocab).
+// The same request and seed give the same motion as sample_motion, to float tolerance.
+SampleMotionResult sample_motion_torch(const std::filesystem::path& model_dir,
+                                       const SampleMotionRequest& request);
 
-// The model's pose size (for reading --start-pose before sampling).
+// From the diffusion model's JSON alone (no weights, no CLIP archive): its pose size (for reading
+// --start-pose before sampling) and its text encoder ("builtin" or "clip").
 int model_pose_dim(const std::filesystem::path& model_dir);
+std::string model_text_encoder(const std::filesystem::path& model_dir);
 
 }  // namespace phasefusion::model

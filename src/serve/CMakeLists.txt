@@ -1,9 +1,7 @@
 # `phasefusion serve`: the HTTP API (docs/serve.md) on cpp-httplib (Debian's libcpp-httplib-dev).
-if(PF_WITH_TORCH)
-    find_package(PkgConfig REQUIRED)
-    pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-    add_library(pf_serve STATIC api_request.cpp api_server.cpp http_error.cpp job_queue.cpp motion_stream.cpp
-                                server_metrics.cpp static_files.cpp stream_registry.cpp)
-    target_link_libraries(pf_serve PUBLIC pf_generate PRIVATE PkgConfig::CPP_HTTPLIB Threads::Threads)
-    pf_set_warnings(pf_serve)
-endif()
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_library(pf_serve STATIC api_request.cpp api_server.cpp http_error.cpp job_queue.cpp motion_stream.cpp
+                            server_metrics.cpp static_files.cpp stream_registry.cpp)
+target_link_libraries(pf_serve PUBLIC pf_generate PRIVATE PkgConfig::CPP_HTTPLIB Threads::Threads)
+pf_set_warnings(pf_serve)

@@ -4,9 +4,14 @@ pf_add_test_executable(test_cli cli cli_test.cpp cli_import_test.cpp cli_run.cpp
 add_dependencies(test_cli phasefusion)
 target_sources(test_cli PRIVATE cli_tokenize_test.cpp)
 target_sources(test_cli PRIVATE cli_metrics_test.cpp)
+# The torch-free front end and its hand-over to phasefusion-torch (issue 19).
+target_sources(test_cli PRIVATE cli_front_end_test.cpp)
 target_compile_definitions(test_cli PRIVATE PF_PHASEFUSION_EXE="$<TARGET_FILE:phasefusion>")
 target_link_libraries(test_cli PRIVATE pf_io)
 if(PF_WITH_TORCH)
+    # The training commands run in phasefusion-torch, which phasefusion starts.
+    add_dependencies(test_cli phasefusion-torch)
+    target_compile_definitions(test_cli PRIVATE PF_TORCH_EXE="$<TARGET_FILE:phasefusion-torch>")
     target_sources(test_cli PRIVATE train_fixture.cpp train_pae_test.cpp train_kill_resume_test.cpp
                                     sample_bounds_test.cpp)
 endif()
