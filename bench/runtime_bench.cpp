@@ -14,6 +14,7 @@
 
 #include "bench_args.h"
 #include "diffusion/diffusion_model.h"
+#include "infer/blas_library.h"
 #include "infer/dense_ops.h"
 #include "infer/normal_rng.h"
 #include "io/bundle_file.h"
@@ -105,6 +106,9 @@ int main(int argc, char** argv) {
     infer::set_blas_threads(threads);
     const auto path = model::default_model_path();
     json out        = {{"threads", threads}, {"batch", 1}, {"model", path.string()}};
+    // The torch-free runtime's OpenBLAS kernels: "SKYLAKEX" when blas_library.h chose them.
+    out["infer_blas_kernels"] =
+        infer::BlasLibrary::get().kernels.empty() ? "library default" : infer::BlasLibrary::get().kernels;
 
     // CPU configuration: the bundled model on both backends.
     auto tb  = model::TorchBackend::load(path);

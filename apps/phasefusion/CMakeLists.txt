@@ -17,12 +17,12 @@ target_include_directories(pf_cli_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pf_cli_driver PUBLIC pf_core CLI11::CLI11)
 pf_set_warnings(pf_cli_driver)
 
-# `phasefusion`: never links libtorch (issue 19). Generation (src/infer), serve and the data tools
-# run here; the training commands run in phasefusion-torch beside it (command.h).
+# `phasefusion`: never links libtorch (issue 19). Generation (src/infer) and the data tools run
+# here; the training commands in phasefusion-torch, serve in phasefusion-serve beside it (command.h).
 add_executable(phasefusion
     main.cpp
     commands.cpp
-    torch_executable.cpp
+    companion_executable.cpp
     cmd_export.cpp
     cmd_features.cpp
     cmd_generate.cpp
@@ -34,11 +34,18 @@ add_executable(phasefusion
     cmd_recover.cpp
     cmd_render.cpp
     cmd_sample.cpp
-    cmd_serve.cpp
     cmd_tokenize.cpp)
 target_link_libraries(phasefusion PRIVATE pf_cli_driver pf_data pf_plot pf_text_tokenizer pf_model_file
-                                          pf_eval_metrics pf_generate pf_serve)
+                                          pf_eval_metrics pf_generate)
 pf_set_warnings(phasefusion)
+
+# `phasefusion-serve`: the HTTP server (cpp-httplib, which loads OpenSSL and Brotli).
+add_executable(phasefusion-serve serve_main.cpp serve_commands.cpp cmd_serve.cpp)
+target_link_libraries(phasefusion-serve PRIVATE pf_cli_driver pf_model_file pf_serve)
+pf_set_warnings(phasefusion-serve)
+set_target_properties(phasefusion-serve PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# `phasefusion serve` needs it; it builds in seconds and needs no other package.
+add_dependencies(phasefusion phasefusion-serve)
 
 # `phasefusion-torch`: the commands that train or evaluate on libtorch.
 if(PF_WITH_TORCH)

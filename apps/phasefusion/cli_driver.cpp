@@ -64,16 +64,16 @@ int run_cli(int argc, char** argv, const Program& program) {
 
     if (const std::string* word = command_word(args); word && !linked_setup(*word)) {
         const auto& all = command_list();
-        const bool listed =
-            std::any_of(all.begin(), all.end(), [&](const CommandInfo& c) { return c.name == *word; });
-        if (!listed || !program.forward) {
+        auto listed =
+            std::find_if(all.begin(), all.end(), [&](const CommandInfo& c) { return c.name == *word; });
+        if (listed == all.end() || !program.forward) {
             std::fprintf(stderr,
                          "phasefusion: error: unknown command '%s'\nRun '%s --help' for the commands.\n",
                          word->c_str(), program.name.c_str());
             return 2;
         }
         try {
-            program.forward(args);
+            program.forward(*listed, args);
         } catch (const Error& e) {
             return report(e);
         }

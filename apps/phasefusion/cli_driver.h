@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "command.h"
+
 namespace phasefusion::cli {
 
 // What differs between the two executables: their name, and what happens to a command of
@@ -12,7 +14,7 @@ struct Program {
     std::string name;  // in --help and --version
     // Runs such a command elsewhere with the arguments after argv[0] (the "help CMD" form already
     // rewritten); returns only by throwing. Empty: those commands are not offered at all.
-    std::function<void(const std::vector<std::string>& args)> forward;
+    std::function<void(const CommandInfo& command, const std::vector<std::string>& args)> forward;
 };
 
 // The command line of `phasefusion` and `phasefusion-torch`: global flags, the subcommands of

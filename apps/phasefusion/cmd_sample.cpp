@@ -14,7 +14,7 @@
 #include "motion/hml_layout.h"
 #include "motion/hml_recover.h"
 #ifndef PF_HAVE_TORCH
-#include "torch_executable.h"
+#include "companion_executable.h"
 #endif
 
 namespace phasefusion::cli {
@@ -104,7 +104,7 @@ RunFn setup_sample(CLI::App& app) {
         auto result = model::sample_motion_torch(f->model, q);
 #else
         // The torch-free runtime reads the built-in text encoder; CLIP's text tower runs on libtorch.
-        if (model::model_text_encoder(f->model) == "clip") run_in_torch_executable(invocation_args());
+        if (model::model_text_encoder(f->model) == "clip") run_in(Executable::Torch, invocation_args());
         auto result = model::sample_motion(f->model, q);
 #endif
         const int n_calls   = result.n_calls;

@@ -1,4 +1,4 @@
-// The commands `phasefusion` runs itself: the torch-free side (command.h).
+// The commands `phasefusion` runs itself (command.h).
 #include "command.h"
 
 namespace phasefusion::cli {
@@ -14,16 +14,14 @@ RunFn setup_plot_loss(CLI::App& app);
 RunFn setup_tokenize(CLI::App& app);
 RunFn setup_metrics(CLI::App& app);
 RunFn setup_generate(CLI::App& app);
-RunFn setup_serve(CLI::App& app);
 RunFn setup_sample(CLI::App& app);
 
 const std::vector<CommandSetup>& linked_commands() {
     static const std::vector<CommandSetup> commands = {
-        {"generate", setup_generate}, {"serve", setup_serve},         {"import", setup_import},
-        {"merge", setup_merge},       {"info", setup_info},           {"export", setup_export},
-        {"sample", setup_sample},     {"features", setup_features},   {"recover", setup_recover},
-        {"render", setup_render},     {"plot-loss", setup_plot_loss}, {"tokenize", setup_tokenize},
-        {"metrics", setup_metrics},
+        {"generate", setup_generate},   {"import", setup_import},     {"merge", setup_merge},
+        {"info", setup_info},           {"export", setup_export},     {"sample", setup_sample},
+        {"features", setup_features},   {"recover", setup_recover},   {"render", setup_render},
+        {"plot-loss", setup_plot_loss}, {"tokenize", setup_tokenize}, {"metrics", setup_metrics},
     };
     return commands;
 }

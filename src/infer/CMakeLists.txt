@@ -5,22 +5,16 @@ add_library(pf_random STATIC normal_rng.cpp)
 target_link_libraries(pf_random PUBLIC pf_core)
 pf_set_warnings(pf_random)
 
-# Debian's OpenBLAS runtime package ships no pkg-config file or unversioned link; the CBLAS header
-# is the reference one (libblas-dev), the symbols OpenBLAS's.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(OPENBLAS QUIET IMPORTED_TARGET openblas)
-if(OPENBLAS_FOUND)
-    set(PF_BLAS_TARGET PkgConfig::OPENBLAS)
-else()
-    find_library(PF_OPENBLAS_LIBRARY NAMES openblas libopenblas.so.0 REQUIRED)
-    find_path(PF_CBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas x86_64-linux-gnu REQUIRED)
-    add_library(pf_openblas INTERFACE)
-    target_link_libraries(pf_openblas INTERFACE ${PF_OPENBLAS_LIBRARY})
-    target_include_directories(pf_openblas SYSTEM INTERFACE ${PF_CBLAS_INCLUDE_DIR})
-    set(PF_BLAS_TARGET pf_openblas)
-endif()
+# OpenBLAS is opened at run time (blas_library.h), not linked: only the CBLAS header is needed here,
+# the reference one (libblas-dev); the library (libopenblas0-openmp) must exist to run.
+find_path(PF_CBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas x86_64-linux-gnu REQUIRED)
+find_library(PF_OPENBLAS_LIBRARY NAMES libopenblas.so.0 openblas REQUIRED)
+add_library(pf_openblas_header INTERFACE)
+target_include_directories(pf_openblas_header SYSTEM INTERFACE ${PF_CBLAS_INCLUDE_DIR})
+target_link_libraries(pf_openblas_header INTERFACE ${CMAKE_DL_LIBS})
 
 add_library(pf_infer STATIC
+    blas_library.cpp
     dense_ops.cpp
     denoiser.cpp
     infer_model.cpp
@@ -30,5 +24,5 @@ add_library(pf_infer STATIC
     transformer_layer.cpp
     weights.cpp)
 target_link_libraries(pf_infer PUBLIC pf_random pf_diffusion_config pf_text_words pf_io pf_core
-                               PRIVATE ${PF_BLAS_TARGET})
+                               PRIVATE pf_openblas_header)
 pf_set_warnings(pf_infer)

@@ -1,23 +1,16 @@
 #include "infer/dense_ops.h"
 
-#include <cblas.h>
-
 #include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
+#include "infer/blas_library.h"
 #include "io/bundle_file.h"
-
-// OpenBLAS's own thread control (not part of the CBLAS interface the header declares).
-extern "C" {
-void openblas_set_num_threads(int n);
-int openblas_get_num_threads(void);
-}
 
 namespace phasefusion::infer {
 
 void gemm_abt(const float* A, const float* B, float* C, int M, int N, int K, float beta) {
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, M, N, K, 1.0f, A, K, B, K, beta, C, N);
+    BlasLibrary::get().sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, M, N, K, 1.0f, A, K, B, K, beta, C, N);
 }
 
 void Linear::forward(const float* x, int rows, float* y) const {
@@ -71,8 +64,9 @@ void silu_inplace(float* x, size_t n) {
 }
 
 int set_blas_threads(int n) {
-    const int had = openblas_get_num_threads();
-    if (n > 0 && n != had) openblas_set_num_threads(n);
+    const BlasLibrary& blas = BlasLibrary::get();
+    const int had           = blas.get_num_threads();
+    if (n > 0 && n != had) blas.set_num_threads(n);
     return had;
 }
 

@@ -1,5 +1,6 @@
 // The split of issue 19: `phasefusion` links no libtorch and hands the training commands to
-// `phasefusion-torch` beside it; the user sees one program with every command.
+// `phasefusion-torch` and `serve` to `phasefusion-serve` beside it; the user sees one program with
+// every command.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -34,12 +35,12 @@ std::string command_output(const std::string& command) {
     return out;
 }
 
-TEST(CliFrontEnd, LinksNoLibtorch) {
-    // The dynamic loader's list of what the binary pulls in: no torch, no c10, no torch's OpenMP
-    // runtime of its own (the point of the split: --version and generate start in milliseconds).
+TEST(CliFrontEnd, LinksNeitherLibtorchNorTheServersLibraries) {
+    // The dynamic loader's list of what the binary pulls in: no torch, no c10, nor the server's
+    // HTTP and TLS libraries (the point of the split: --version and generate start in milliseconds).
     const std::string libs = command_output(std::string("ldd '") + PF_PHASEFUSION_EXE + "'");
     ASSERT_NE(libs.find("libc.so"), std::string::npos) << "ldd printed no libraries:\n" << libs;
-    for (const char* name : {"libtorch", "libc10", "libgloo", "libprotobuf"})
+    for (const char* name : {"libtorch", "libc10", "libgloo", "libprotobuf", "libcpp-httplib", "libssl"})
         EXPECT_EQ(libs.find(name), std::string::npos) << PF_PHASEFUSION_EXE << " links " << name << ":\n"
                                                       << libs;
 }
@@ -51,6 +52,16 @@ TEST(CliFrontEnd, HelpListsTheTrainingCommandsToo) {
     for (const char* name : {"generate", "serve", "sample", "info", "train-pae", "train-diffusion",
                              "pack-model", "evaluate", "train-evaluator"})
         EXPECT_TRUE(listed.count(name)) << "phasefusion --help does not list " << name << ":\n" << r.out;
+}
+
+TEST(CliFrontEnd, ServeIsForwardedWithItsFlags) {
+    RunResult help = run({"serve", "--help"});
+    ASSERT_EQ(help.exit_code, 0) << help.describe();
+    EXPECT_NE(help.out.find("Usage: phasefusion serve "), std::string::npos) << help.describe();
+    EXPECT_NE(help.out.find("--port"), std::string::npos) << help.describe();
+    RunResult bad = run({"serve", "--no-such-flag"});
+    EXPECT_EQ(bad.exit_code, 2) << bad.describe();
+    EXPECT_NE(bad.err.find("--no-such-flag"), std::string::npos) << bad.describe();
 }
 
 TEST(CliFrontEnd, UnknownCommandExits2AndNamesIt) {

@@ -1,4 +1,4 @@
-#include "torch_executable.h"
+#include "companion_executable.h"
 
 #include <unistd.h>
 
@@ -13,21 +13,25 @@ namespace phasefusion::cli {
 
 namespace fs = std::filesystem;
 
-fs::path torch_executable() {
+fs::path companion_executable(Executable e) {
     std::error_code ec;
     const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-    return (ec ? fs::path(".") : self.parent_path()) / "phasefusion-torch";
+    return (ec ? fs::path(".") : self.parent_path()) / executable_name(e);
 }
 
-void run_in_torch_executable(const std::vector<std::string>& args) {
-    const fs::path exe = torch_executable();
+void run_in(Executable e, const std::vector<std::string>& args) {
+    const fs::path exe = companion_executable(e);
     auto word = std::find_if(args.begin(), args.end(), [](const std::string& a) { return a[0] != '-'; });
     const std::string command = word == args.end() ? "" : *word;
-    if (!fs::exists(exe))
+    if (!fs::exists(exe) && e == Executable::Torch)
         throw Error(ErrorKind::BadInput, Where{},
                     fmt::format("'{}' runs on libtorch, and this build has none (no {}): install it with "
                                 "scripts/install-deps.sh, then `make build` (CMake: -DPF_WITH_TORCH=ON)",
                                 command, exe.string()));
+    if (!fs::exists(exe))
+        throw Error(ErrorKind::BadInput, Where{},
+                    fmt::format("'{}' runs in {}, which is not built: cmake --build build --target {}",
+                                command, exe.string(), executable_name(e)));
     // libgomp and OpenBLAS read these once, as they load: set here, they need no re-exec there.
     set_runtime_environment();
     std::string argv0 = "phasefusion";
