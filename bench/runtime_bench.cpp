@@ -4,6 +4,7 @@
 // and the paper's (an 8 x 512 denoiser with random weights built here: per step and 50 DDIM steps),
 // and the exactness table: per-stage max abs error between the two paths on the bundled model.
 #include <torch/torch.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -95,6 +96,12 @@ double denoiser_error(const diffusion::DiffusionModel& dm, const infer::Denoiser
 }  // namespace
 
 int main(int argc, char** argv) {
+    // libtorch has loaded OpenBLAS already: choose its kernels as generate's runtime would, and
+    // start again so that the library reads them (blas_library.h).
+    if (const std::string coretype = infer::preferred_openblas_coretype(); !coretype.empty()) {
+        ::setenv("OPENBLAS_CORETYPE", coretype.c_str(), 1);
+        ::execv("/proc/self/exe", argv);
+    }
     const auto args = bench::parse_bench_args(
         argc, argv,
         "bench_runtime [--threads N] [--quick]: torch-free runtime vs libtorch, one JSON object\n"
@@ -106,9 +113,9 @@ int main(int argc, char** argv) {
     infer::set_blas_threads(threads);
     const auto path = model::default_model_path();
     json out        = {{"threads", threads}, {"batch", 1}, {"model", path.string()}};
-    // The torch-free runtime's OpenBLAS kernels: "SKYLAKEX" when blas_library.h chose them.
-    out["infer_blas_kernels"] =
-        infer::BlasLibrary::get().kernels.empty() ? "library default" : infer::BlasLibrary::get().kernels;
+    // OpenBLAS's kernels, both paths: what blas_library.h chooses for generate, or the user's.
+    const char* coretype = std::getenv("OPENBLAS_CORETYPE");
+    out["blas_coretype"] = coretype ? coretype : "library default";
 
     // CPU configuration: the bundled model on both backends.
     auto tb  = model::TorchBackend::load(path);

@@ -36,12 +36,13 @@ BlasLibrary open_library() {
     // Already loaded (a process that links libtorch, whose BLAS is OpenBLAS too): its kernels stay.
     void* handle = ::dlopen(kLibrary, RTLD_NOW | RTLD_NOLOAD);
     if (!handle) {
-        const bool choose = !std::getenv("OPENBLAS_CORETYPE") && has_avx512_skylake_set();
-        if (choose) ::setenv("OPENBLAS_CORETYPE", "SKYLAKEX", 1);
+        const std::string coretype = preferred_openblas_coretype();
+        const bool choose          = !coretype.empty();
+        if (choose) ::setenv("OPENBLAS_CORETYPE", coretype.c_str(), 1);
         handle = ::dlopen(kLibrary, RTLD_NOW | RTLD_LOCAL);
         // Read once by the library's constructor; not passed on to programs this one starts.
         if (choose) ::unsetenv("OPENBLAS_CORETYPE");
-        if (handle && choose) lib.kernels = "SKYLAKEX";
+        if (handle && choose) lib.kernels = coretype;
     }
     if (!handle) {
         const char* why = ::dlerror();
@@ -57,6 +58,10 @@ BlasLibrary open_library() {
 }
 
 }  // namespace
+
+std::string preferred_openblas_coretype() {
+    return !std::getenv("OPENBLAS_CORETYPE") && has_avx512_skylake_set() ? "SKYLAKEX" : "";
+}
 
 const BlasLibrary& BlasLibrary::get() {
     static const BlasLibrary lib = open_library();

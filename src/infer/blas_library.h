@@ -25,4 +25,9 @@ struct BlasLibrary {
     static const BlasLibrary& get();
 };
 
+// The OPENBLAS_CORETYPE that get() sets while it opens the library ("SKYLAKEX" or "": the
+// library's own choice). A program that links libtorch loads OpenBLAS before main and shares that
+// copy; bench_runtime sets this before it starts, so both paths run the kernels generate runs.
+std::string preferred_openblas_coretype();
+
 }  // namespace phasefusion::infer
