@@ -16,6 +16,7 @@ target_link_libraries(pf_openblas_header INTERFACE ${CMAKE_DL_LIBS})
 add_library(pf_infer STATIC
     blas_library.cpp
     dense_ops.cpp
+    few_rows_gemm.cpp
     denoiser.cpp
     infer_model.cpp
     pae_decoder.cpp

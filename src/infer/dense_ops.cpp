@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "infer/blas_library.h"
+#include "infer/few_rows_gemm.h"
 #include "io/bundle_file.h"
 
 namespace phasefusion::infer {
@@ -15,7 +16,14 @@ void gemm_abt(const float* A, const float* B, float* C, int M, int N, int K, flo
 
 void Linear::forward(const float* x, int rows, float* y) const {
     for (int r = 0; r < rows; ++r) std::copy(bias.begin(), bias.end(), y + static_cast<size_t>(r) * out);
-    gemm_abt(x, weight.data(), y, rows, out, in, 1.0f);
+    // The few-rows kernel wins while the matrix stays in L2 (the bundled model's 256-wide layers:
+    // a denoiser step 1.87 -> 1.01 ms); streaming a larger one from memory, OpenBLAS's prefetching
+    // wins (the paper model's 512 x 1536: 50 steps 0.50 s, 0.55 s with the kernel; bench_runtime).
+    constexpr size_t kFewRowsMaxBytes = size_t{1} << 20;
+    if (rows <= kFewRows && static_cast<size_t>(in) * out * sizeof(float) <= kFewRowsMaxBytes)
+        gemm_abt_few_rows(x, weight.data(), y, rows, out, in);
+    else
+        gemm_abt(x, weight.data(), y, rows, out, in, 1.0f);
 }
 
 Linear Linear::read(const io::BundleReader& r, const std::string& name, int in, int out) {

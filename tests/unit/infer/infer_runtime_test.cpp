@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "core/error.h"
+#include "infer/dense_ops.h"
+#include "infer/few_rows_gemm.h"
 #include "infer/normal_rng.h"
 #include "infer/pae_decoder.h"
 #include "infer/phase_sampler.h"
@@ -129,6 +131,38 @@ TEST(PAEDecoder, Im2colConvolutionMatchesADirectOne) {
             err = std::max(err,
                            std::abs(y[static_cast<size_t>(t) * D + c] - (x[c * T + t] * std[c] + mean[c])));
     EXPECT_LT(err, 1e-4);
+}
+
+TEST(FewRowsGemm, MatchesADoublePrecisionProductForEveryRowCountAndTail) {
+    // Row counts 1..32 (groups of four and a short last group), K with and without an 8-wide tail,
+    // C accumulated onto (Linear adds the product to its bias).
+    NormalRng rng(3);
+    for (int M : {1, 2, 3, 4, 5, 7, 12, 31, 32})
+        for (int K : {1, 7, 8, 9, 64, 515}) {
+            const int N = 37;
+            std::vector<float> A(static_cast<size_t>(M) * K), B(static_cast<size_t>(N) * K),
+                C(static_cast<size_t>(M) * N), C0;
+            rng.fill(A.data(), A.size());
+            rng.fill(B.data(), B.size());
+            rng.fill(C.data(), C.size());
+            C0 = C;
+            gemm_abt_few_rows(A.data(), B.data(), C.data(), M, N, K);
+            for (int m = 0; m < M; ++m)
+                for (int n = 0; n < N; ++n) {
+                    double want = C0[static_cast<size_t>(m) * N + n], scale = 1;
+                    for (int k = 0; k < K; ++k) {
+                        const double p =
+                            double(A[static_cast<size_t>(m) * K + k]) * B[static_cast<size_t>(n) * K + k];
+                        want += p;
+                        scale += std::abs(p);
+                    }
+                    // float32 sums of K products: a few ulps of the sum of magnitudes.
+                    ASSERT_NEAR(C[static_cast<size_t>(m) * N + n], want, 1e-6 * scale)
+                        << "M " << m << "/" << M << " n " << n << " K " << K;
+                }
+        }
+    std::vector<float> x(33 * 4), w(4 * 4), y(33 * 4);
+    EXPECT_THROW(gemm_abt_few_rows(x.data(), w.data(), y.data(), 33, 4, 4), Error);
 }
 
 TEST(Weights, ArraysAreAlignedSharedAndOutliveTheirBlockMates) {
