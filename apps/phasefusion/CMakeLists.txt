@@ -16,7 +16,6 @@ add_library(pf_cli_driver STATIC cli_driver.cpp command_list.cpp ${CMAKE_CURRENT
 target_include_directories(pf_cli_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pf_cli_driver PUBLIC pf_core CLI11::CLI11)
 pf_set_warnings(pf_cli_driver)
-pf_use_pch(pf_cli_driver cli)
 
 # `phasefusion`: never links libtorch (issue 19). Generation (src/infer) and the data tools run
 # here; the training commands in phasefusion-torch, serve in phasefusion-serve beside it (command.h).
@@ -39,13 +38,11 @@ add_executable(phasefusion
 target_link_libraries(phasefusion PRIVATE pf_cli_driver pf_data pf_plot pf_text_tokenizer pf_model_file
                                           pf_eval_metrics pf_generate)
 pf_set_warnings(phasefusion)
-pf_use_pch(phasefusion cli)
 
 # `phasefusion-serve`: the HTTP server (cpp-httplib, which loads OpenSSL and Brotli).
 add_executable(phasefusion-serve serve_main.cpp serve_commands.cpp cmd_serve.cpp)
 target_link_libraries(phasefusion-serve PRIVATE pf_cli_driver pf_model_file pf_serve)
 pf_set_warnings(phasefusion-serve)
-pf_use_pch(phasefusion-serve cli)
 set_target_properties(phasefusion-serve PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # `phasefusion serve` needs it; it builds in seconds and needs no other package.
 add_dependencies(phasefusion phasefusion-serve)

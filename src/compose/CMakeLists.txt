@@ -3,4 +3,3 @@ add_library(pf_compose STATIC time_grid.cpp timeline.cpp frame_clock.cpp phase_m
 # nlohmann_json comes through pf_core (timeline files are JSON).
 target_link_libraries(pf_compose PUBLIC pf_motion pf_core)
 pf_set_warnings(pf_compose)
-pf_use_pch(pf_compose core)

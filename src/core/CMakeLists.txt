@@ -13,4 +13,3 @@ add_library(pf_core STATIC
 target_include_directories(pf_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(pf_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json)
 pf_set_warnings(pf_core)
-pf_use_pch(pf_core core)

@@ -9,4 +9,3 @@ add_library(pf_data STATIC
     splits.cpp)
 target_link_libraries(pf_data PUBLIC pf_io Threads::Threads)
 pf_set_warnings(pf_data)
-pf_use_pch(pf_data core)

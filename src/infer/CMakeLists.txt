@@ -27,4 +27,3 @@ add_library(pf_infer STATIC
 target_link_libraries(pf_infer PUBLIC pf_random pf_diffusion_config pf_text_words pf_io pf_core
                                PRIVATE pf_openblas_header)
 pf_set_warnings(pf_infer)
-pf_use_pch(pf_infer core)

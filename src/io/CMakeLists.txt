@@ -13,4 +13,3 @@ add_library(pf_io STATIC
 find_package(ZLIB REQUIRED)
 target_link_libraries(pf_io PUBLIC pf_motion PRIVATE ZLIB::ZLIB)
 pf_set_warnings(pf_io)
-pf_use_pch(pf_io core)

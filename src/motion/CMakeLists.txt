@@ -11,4 +11,3 @@ add_library(pf_motion STATIC
     skeleton_hierarchy.cpp)
 target_link_libraries(pf_motion PUBLIC pf_core)
 pf_set_warnings(pf_motion)
-pf_use_pch(pf_motion core)

@@ -5,4 +5,3 @@ add_library(pf_serve STATIC api_request.cpp api_server.cpp http_error.cpp job_qu
                             server_metrics.cpp static_files.cpp stream_registry.cpp)
 target_link_libraries(pf_serve PUBLIC pf_generate PRIVATE PkgConfig::CPP_HTTPLIB Threads::Threads)
 pf_set_warnings(pf_serve)
-pf_use_pch(pf_serve core)
