@@ -69,3 +69,7 @@ if(PF_WITH_TORCH)
 endif()
 # README's commands run build/phasefusion: keep the binary at the top of the build folder.
 set_target_properties(phasefusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# The CLI files are short, but each compiles CLI11 (header-only) at -O3, 8 s on an idle core: in
+# batches of 8 they compile it once a batch. A clean `make demo` build: 3 min 50 s -> 2 min 35 s
+# (docs/runtime.md). The libraries stay one file a unit (their file-local names would clash).
+set_target_properties(phasefusion phasefusion-serve pf_cli_driver PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
