@@ -1,5 +1,5 @@
 # The phase-parameter diffusion model (paper 3.3, 3.4). Torch-free: the config (CLI, fuzzers).
-add_library(pf_diffusion_config STATIC diffusion_config.cpp)
+add_library(pf_diffusion_config STATIC diffusion_config.cpp ddim_timesteps.cpp)
 target_link_libraries(pf_diffusion_config PUBLIC pf_core)
 pf_set_warnings(pf_diffusion_config)
 

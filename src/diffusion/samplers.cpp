@@ -28,18 +28,6 @@ torch::Tensor ddim_step(const NoiseSchedule& s, const torch::Tensor& x_n, const 
     return mean + sigma * noise;
 }
 
-std::vector<int> ddim_timesteps(int N, int steps) {
-    PF_EXPECT_INPUT(steps >= 1 && steps <= N, (Where{"", 0, "--steps"}),
-                    "DDIM steps must be in [1, {}], got {}", N, steps);
-    std::vector<int> out;
-    // Evenly spaced over [0, N - 1] including both ends (for steps == N: every step).
-    for (int i = steps - 1; i >= 0; --i)
-        out.push_back(steps == 1
-                          ? N - 1
-                          : static_cast<int>(std::llround(static_cast<double>(i) * (N - 1) / (steps - 1))));
-    return out;
-}
-
 torch::Tensor sample(const NoiseSchedule& schedule, const X0Predictor& predict, const Condition& cond,
                      const std::vector<int64_t>& shape, const SamplerOptions& o) {
     PF_CHECK(!shape.empty() && shape[0] == cond.batch(), "one condition row per sample");

@@ -6,6 +6,7 @@
 #include <functional>
 #include <vector>
 
+#include "diffusion/ddim_timesteps.h"
 #include "diffusion/guidance.h"
 #include "diffusion/noise_schedule.h"
 
@@ -34,8 +35,6 @@ torch::Tensor ddpm_step(const NoiseSchedule& schedule, const torch::Tensor& x_n,
 // One DDIM step from step n to step n_prev (-1: to X^0). eta as in Song et al. 2021.
 torch::Tensor ddim_step(const NoiseSchedule& schedule, const torch::Tensor& x_n, const torch::Tensor& x0,
                         int n, int n_prev, double eta, const torch::Tensor& noise);
-// The DDIM step indices, descending: `steps` of 0..N-1, evenly spaced, always ending at 0.
-std::vector<int> ddim_timesteps(int n_schedule_steps, int steps);
 
 // X^0 [shape] from X^N ~ N(0, I), conditioned on `cond` (batch shape[0]) with guidance.
 torch::Tensor sample(const NoiseSchedule& schedule, const X0Predictor& predict, const Condition& cond,

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "diffusion/ddim_timesteps.h"
 #include "infer/normal_rng.h"
 
 namespace phasefusion::infer {
@@ -12,17 +13,6 @@ namespace {
 double cosine_alpha_bar(double u) {
     const double s = 0.008, c = std::cos((u + s) / (1 + s) * M_PI / 2);
     return c * c;
-}
-
-std::vector<int> ddim_timesteps(int N, int steps) {
-    PF_EXPECT_INPUT(steps >= 1 && steps <= N, (Where{"", 0, "--steps"}),
-                    "DDIM steps must be in [1, {}], got {}", N, steps);
-    std::vector<int> out;
-    for (int i = steps - 1; i >= 0; --i)
-        out.push_back(steps == 1
-                          ? N - 1
-                          : static_cast<int>(std::llround(static_cast<double>(i) * (N - 1) / (steps - 1))));
-    return out;
 }
 
 }  // namespace
@@ -121,7 +111,7 @@ std::vector<float> sample_latent(const ScheduleTable& sch, const Denoiser& d, co
         }
         return x;
     }
-    const auto steps = ddim_timesteps(sch.n_steps(), o.steps);
+    const auto steps = diffusion::ddim_timesteps(sch.n_steps(), o.steps);
     for (size_t si = 0; si < steps.size(); ++si) {
         const int n = steps[si], n_prev = si + 1 < steps.size() ? steps[si + 1] : -1;
         auto x0 = guided_x0(d, x, n, tokens, passes, o);

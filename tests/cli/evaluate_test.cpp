@@ -8,7 +8,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_run.h"
@@ -24,11 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string read_text(const fs::path& p) {
-    std::ifstream in(p);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 class Evaluate : public ::testing::Test {
   protected:
@@ -119,7 +113,7 @@ fs::path Evaluate::model_;
 TEST_F(Evaluate, TableOneAndTransitionsKeepTheirPromises) {
     auto r = run(args("a.json"), 600);
     ASSERT_EQ(r.exit_code, 0) << r.describe();
-    const json rep = json::parse(read_text(*dir_ / "a.json"));
+    const json rep = json::parse(read_file(*dir_ / "a.json"));
     EXPECT_EQ(rep["data"]["clips"].get<int>(), 36);
 
     // Table 1: the paper's rows, 2 replications each, mean and interval from them.
@@ -176,14 +170,14 @@ TEST_F(Evaluate, TableOneAndTransitionsKeepTheirPromises) {
             EXPECT_TRUE(row[k].get<double>() >= 0 && row[k].get<double>() <= 1) << k;
     }
     EXPECT_GE(tr["loops"]["seam_error_mm"].get<double>(), 0);
-    const std::string md = read_text(*dir_ / "a.json.md");
+    const std::string md = read_file(*dir_ / "a.json.md");
     EXPECT_NE(md.find("| ours (generative, 3x) |"), std::string::npos);
     EXPECT_NE(md.find("### Transitions"), std::string::npos);
 
     // The same seed gives the same report, bit for bit.
     auto again = run(args("b.json"), 600);
     ASSERT_EQ(again.exit_code, 0) << again.describe();
-    EXPECT_EQ(read_text(*dir_ / "a.json"), read_text(*dir_ / "b.json"));
+    EXPECT_EQ(read_file(*dir_ / "a.json"), read_file(*dir_ / "b.json"));
 }
 
 TEST_F(Evaluate, BadRequestsExitTwoAndWriteNothing) {
