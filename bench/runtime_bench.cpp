@@ -16,6 +16,7 @@
 #include "bench_args.h"
 #include "diffusion/diffusion_model.h"
 #include "infer/blas_library.h"
+#include "infer/compute_threads.h"
 #include "infer/dense_ops.h"
 #include "infer/normal_rng.h"
 #include "io/bundle_file.h"
@@ -111,6 +112,7 @@ int main(int argc, char** argv) {
     const int reps    = args.quick ? 3 : 11;
     torch::set_num_threads(threads);
     infer::set_blas_threads(threads);
+    infer::ComputeThreads::set_count(threads);
     const auto path = model::default_model_path();
     json out        = {{"threads", threads}, {"batch", 1}, {"model", path.string()}};
     // OpenBLAS's kernels, both paths: what blas_library.h chooses for generate, or the user's.

@@ -16,9 +16,10 @@ target_link_libraries(pf_openblas_header INTERFACE ${CMAKE_DL_LIBS})
 add_library(pf_infer STATIC
     blas_library.cpp
     dense_ops.cpp
-    few_rows_gemm.cpp
+    compute_threads.cpp
     denoiser.cpp
     infer_model.cpp
+    packed_matrix.cpp
     pae_decoder.cpp
     phase_sampler.cpp
     text_encoder.cpp

@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 #include "infer/blas_library.h"
-#include "infer/few_rows_gemm.h"
+#include "infer/compute_threads.h"
 #include "io/bundle_file.h"
 
 namespace phasefusion::infer {
@@ -16,25 +16,47 @@ void gemm_abt(const float* A, const float* B, float* C, int M, int N, int K, flo
 
 void Linear::forward(const float* x, int rows, float* y) const {
     for (int r = 0; r < rows; ++r) std::copy(bias.begin(), bias.end(), y + static_cast<size_t>(r) * out);
-    // The few-rows kernel wins while the matrix stays in L2 (the bundled model's 256-wide layers:
-    // a denoiser step 1.87 -> 1.01 ms); streaming a larger one from memory, OpenBLAS's prefetching
-    // wins (the paper model's 512 x 1536: 50 steps 0.50 s, 0.55 s with the kernel; bench_runtime).
-    constexpr size_t kFewRowsMaxBytes = size_t{1} << 20;
-    if (rows <= kFewRows && static_cast<size_t>(in) * out * sizeof(float) <= kFewRowsMaxBytes)
-        gemm_abt_few_rows(x, weight.data(), y, rows, out, in);
-    else
-        gemm_abt(x, weight.data(), y, rows, out, in, 1.0f);
+    // Below this a product takes ~0.1 ms or less and the handover eats what a second thread saves
+    // (the bundled model's 256-wide layers); the paper model's 512 x 1536 and 1024 x 512 split.
+    constexpr size_t kSplitBytes = size_t{1} << 20;
+    const int panels             = weight.n_panels();
+    if (weight.bytes() < kSplitBytes || ComputeThreads::count() == 1 || panels < 2) {
+        weight.multiply_add(x, rows, y, 0, panels);
+        return;
+    }
+    ComputeThreads::run(
+        [&](int i, int n) { weight.multiply_add(x, rows, y, panels * i / n, panels * (i + 1) / n); });
 }
 
+namespace {
+// The file's [out, in] floats, read once into a buffer that every matrix of a load reuses (a fresh
+// one each would fault its pages in each time), then packed into weight memory.
+PackedMatrix read_packed(const io::BundleReader& r, const std::string& name,
+                         const std::vector<int64_t>& shape) {
+    thread_local std::vector<float> buffer;
+    const size_t n = r.f32_size(name, shape);
+    if (buffer.size() < n) buffer.resize(n);
+    r.f32_into(name, shape, std::span(buffer.data(), n));
+    return PackedMatrix::pack(buffer.data(), static_cast<int>(shape[0]), static_cast<int>(shape[1]));
+}
+}  // namespace
+
 Linear Linear::read(const io::BundleReader& r, const std::string& name, int in, int out) {
-    Linear l;
     auto t = r.tensor(name + ".weight");
     PF_EXPECT_INPUT(t.shape.size() == 2, (Where{r.source(), 0, "entry " + name + ".weight"}),
                     "expected a matrix [out, in]");
-    l.out    = static_cast<int>(t.shape[0]);
-    l.in     = static_cast<int>(t.shape[1]);
-    l.weight = read_weights(r, name + ".weight", {out, in});
-    l.bias   = read_weights(r, name + ".bias", {l.out});
+    r.f32_size(name + ".weight", {out, in});  // the dtype and the sizes asked for, with f32()'s errors
+    return read(r, name + ".weight", name + ".bias", static_cast<int>(t.shape[1]),
+                static_cast<int>(t.shape[0]));
+}
+
+Linear Linear::read(const io::BundleReader& r, const std::string& weight, const std::string& bias, int in,
+                    int out) {
+    Linear l;
+    l.in     = in;
+    l.out    = out;
+    l.weight = read_packed(r, weight, {out, in});
+    l.bias   = read_weights(r, bias, {out});
     return l;
 }
 
@@ -76,11 +98,6 @@ int set_blas_threads(int n) {
     const int had           = blas.get_num_threads();
     if (n > 0 && n != had) blas.set_num_threads(n);
     return had;
-}
-
-SingleThreadedBlas::SingleThreadedBlas() : had_(set_blas_threads(1)) {}
-SingleThreadedBlas::~SingleThreadedBlas() {
-    set_blas_threads(had_);
 }
 
 }  // namespace phasefusion::infer

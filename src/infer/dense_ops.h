@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "infer/packed_matrix.h"
 #include "infer/weights.h"
 
 namespace phasefusion::infer {
@@ -16,12 +17,17 @@ namespace phasefusion::infer {
 // torch.nn.Linear: y [rows, out] = x [rows, in] W^T + b, W [out, in] as the module stores it.
 struct Linear {
     int in = 0, out = 0;
-    Weights weight;  // [out, in]
-    Weights bias;    // [out]
+    PackedMatrix weight;  // [out, in], in panels
+    Weights bias;         // [out]
 
+    // On the packed kernel, split by panels over ComputeThreads where the matrix is large enough
+    // to repay the handover (kSplitBytes).
     void forward(const float* x, int rows, float* y) const;
     // NAME.weight and NAME.bias of `r`; in/out < 0 take the file's sizes, else must match them.
     static Linear read(const io::BundleReader& r, const std::string& name, int in = -1, int out = -1);
+    // WEIGHT [out, in] and BIAS [out] by their own entry names (nn.MultiheadAttention's in_proj).
+    static Linear read(const io::BundleReader& r, const std::string& weight, const std::string& bias, int in,
+                       int out);
 };
 
 struct LayerNorm {
@@ -39,20 +45,5 @@ void gemm_abt(const float* A, const float* B, float* C, int M, int N, int K, flo
 
 // The threads BLAS may use (0: leave as is). Returns the number it had.
 int set_blas_threads(int n);
-
-// BLAS on one thread while it lives, then back to set_blas_threads' count: the text encoder's and
-// the denoiser's products have 1-32 rows, where waking a second thread costs more than it saves
-// (and a spinning OpenMP thread on a busy 2-core machine costs 10-50x); the decoder's have
-// hundreds of frames and use every thread.
-class SingleThreadedBlas {
-  public:
-    SingleThreadedBlas();
-    ~SingleThreadedBlas();
-    SingleThreadedBlas(const SingleThreadedBlas&)            = delete;
-    SingleThreadedBlas& operator=(const SingleThreadedBlas&) = delete;
-
-  private:
-    int had_;
-};
 
 }  // namespace phasefusion::infer

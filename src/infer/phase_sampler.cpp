@@ -77,7 +77,6 @@ std::vector<float> guided_x0(const Denoiser& d, const std::vector<float>& x_n, i
 std::vector<float> sample_latent(const ScheduleTable& sch, const Denoiser& d, const float* text,
                                  const float* pose, const SamplingOptions& o) {
     const size_t K = static_cast<size_t>(3) * d.n_phases();
-    const SingleThreadedBlas one_thread;
     // The passes of diffusion::guided_x0 (Batched): the rows it concatenates, in its order.
     std::vector<float> tokens = d.condition_tokens(text, pose);
     int passes                = 1;

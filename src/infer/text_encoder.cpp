@@ -40,7 +40,6 @@ TextEncoder TextEncoder::read(const io::BundleReader& r, const std::string& p,
 }
 
 std::vector<float> TextEncoder::encode(const std::string& caption) const {
-    const SingleThreadedBlas one_thread;
     const std::vector<int> ids = vocabulary_.encode(caption, max_tokens_);
     const int L = static_cast<int>(ids.size()), width = word_dim_ > 0 ? word_dim_ : dim_;
     std::vector<float> rows(static_cast<size_t>(L) * width);

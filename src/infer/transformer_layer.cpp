@@ -16,15 +16,12 @@ TransformerLayer TransformerLayer::read(const io::BundleReader& r, const std::st
     t.d_       = d;
     t.n_heads_ = n_heads;
     // nn.MultiheadAttention keeps q, k, v in one [3d, d] matrix, not a Linear of its own.
-    t.in_proj_.in     = d;
-    t.in_proj_.out    = 3 * d;
-    t.in_proj_.weight = read_weights(r, p + "self_attn.in_proj_weight", {3 * d, d});
-    t.in_proj_.bias   = read_weights(r, p + "self_attn.in_proj_bias", {3 * d});
-    t.out_proj_       = Linear::read(r, p + "self_attn.out_proj", d, d);
-    t.linear1_        = Linear::read(r, p + "linear1", d, -1);
-    t.linear2_        = Linear::read(r, p + "linear2", t.linear1_.out, d);
-    t.norm1_          = LayerNorm::read(r, p + "norm1", d);
-    t.norm2_          = LayerNorm::read(r, p + "norm2", d);
+    t.in_proj_  = Linear::read(r, p + "self_attn.in_proj_weight", p + "self_attn.in_proj_bias", d, 3 * d);
+    t.out_proj_ = Linear::read(r, p + "self_attn.out_proj", d, d);
+    t.linear1_  = Linear::read(r, p + "linear1", d, -1);
+    t.linear2_  = Linear::read(r, p + "linear2", t.linear1_.out, d);
+    t.norm1_    = LayerNorm::read(r, p + "norm1", d);
+    t.norm2_    = LayerNorm::read(r, p + "norm2", d);
     return t;
 }
 

@@ -1,5 +1,6 @@
 #include "model/infer_backend.h"
 
+#include "infer/compute_threads.h"
 #include "infer/dense_ops.h"
 
 namespace phasefusion::model {
@@ -10,6 +11,7 @@ std::unique_ptr<InferBackend> InferBackend::load(const std::filesystem::path& mo
 
 void InferBackend::set_threads(int n) const {
     infer::set_blas_threads(n);
+    if (n > 0) infer::ComputeThreads::set_count(n);
 }
 
 std::vector<float> InferBackend::text_feature(const std::string& text) const {

@@ -1,6 +1,7 @@
 // The torch-free runtime (src/infer) on its own: the shared noise generator's stream and
 // statistics, the schedule table against the golden values of the torch schedule's test, weight
-// memory (alignment, sharing, the reader's errors), the decoder's im2col convolution against a
+// memory (alignment, sharing, the reader's errors), the packed product of the denoiser's layers
+// (every kernel, any thread count), the decoder's im2col convolution against a
 // direct one, and text -> joints on the bundled model (deterministic per seed, finite, seeds
 // differ). Agreement with libtorch: infer_exactness_test.
 #include <gtest/gtest.h>
@@ -9,12 +10,14 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "infer/compute_threads.h"
 #include "infer/dense_ops.h"
-#include "infer/few_rows_gemm.h"
 #include "infer/normal_rng.h"
+#include "infer/packed_matrix.h"
 #include "infer/pae_decoder.h"
 #include "infer/phase_sampler.h"
 #include "infer/weights.h"
@@ -133,36 +136,80 @@ TEST(PAEDecoder, Im2colConvolutionMatchesADirectOne) {
     EXPECT_LT(err, 1e-4);
 }
 
-TEST(FewRowsGemm, MatchesADoublePrecisionProductForEveryRowCountAndTail) {
-    // Row counts 1..32 (groups of four and a short last group), K with and without an 8-wide tail,
-    // C accumulated onto (Linear adds the product to its bias).
+// Every kernel this CPU has (AVX-512, AVX2, portable), rows 1..18 (whole groups of six and of three,
+// and every short last group), inputs with and without a vector tail, outputs with a short last
+// panel, C accumulated onto (Linear adds the product to its bias): each against a double product.
+TEST(PackedMatrix, EveryKernelMatchesADoublePrecisionProduct) {
     NormalRng rng(3);
-    for (int M : {1, 2, 3, 4, 5, 7, 12, 31, 32})
-        for (int K : {1, 7, 8, 9, 64, 515}) {
-            const int N = 37;
-            std::vector<float> A(static_cast<size_t>(M) * K), B(static_cast<size_t>(N) * K),
-                C(static_cast<size_t>(M) * N), C0;
-            rng.fill(A.data(), A.size());
-            rng.fill(B.data(), B.size());
-            rng.fill(C.data(), C.size());
-            C0 = C;
-            gemm_abt_few_rows(A.data(), B.data(), C.data(), M, N, K);
-            for (int m = 0; m < M; ++m)
-                for (int n = 0; n < N; ++n) {
-                    double want = C0[static_cast<size_t>(m) * N + n], scale = 1;
-                    for (int k = 0; k < K; ++k) {
-                        const double p =
-                            double(A[static_cast<size_t>(m) * K + k]) * B[static_cast<size_t>(n) * K + k];
-                        want += p;
-                        scale += std::abs(p);
-                    }
-                    // float32 sums of K products: a few ulps of the sum of magnitudes.
-                    ASSERT_NEAR(C[static_cast<size_t>(m) * N + n], want, 1e-6 * scale)
-                        << "M " << m << "/" << M << " n " << n << " K " << K;
+    std::vector<std::string> kernels = {"portable"};
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) kernels.push_back("avx2");
+    if (__builtin_cpu_supports("avx512f")) kernels.push_back("avx512");
+    for (const auto& kernel : kernels) {
+        override_packed_kernel(kernel.c_str());
+        EXPECT_EQ(packed_kernel_name(), kernel);
+        for (int M : {1, 2, 3, 4, 5, 6, 7, 12, 13, 18})
+            for (int K : {1, 7, 64, 515})
+                for (int N : {5, 32, 70}) {
+                    std::vector<float> A(static_cast<size_t>(M) * K), B(static_cast<size_t>(N) * K),
+                        C(static_cast<size_t>(M) * N), C0;
+                    rng.fill(A.data(), A.size());
+                    rng.fill(B.data(), B.size());
+                    rng.fill(C.data(), C.size());
+                    C0           = C;
+                    const auto W = PackedMatrix::pack(B.data(), N, K);
+                    ASSERT_EQ(W.at(N - 1, K - 1), B.back());
+                    W.multiply_add(A.data(), M, C.data(), 0, W.n_panels());
+                    for (int m = 0; m < M; ++m)
+                        for (int n = 0; n < N; ++n) {
+                            double want = C0[static_cast<size_t>(m) * N + n], scale = 1;
+                            for (int k = 0; k < K; ++k) {
+                                const double p = double(A[static_cast<size_t>(m) * K + k]) *
+                                                 B[static_cast<size_t>(n) * K + k];
+                                want += p;
+                                scale += std::abs(p);
+                            }
+                            // float32 sums of K products: a few ulps of the sum of magnitudes.
+                            ASSERT_NEAR(C[static_cast<size_t>(m) * N + n], want, 1e-6 * scale)
+                                << kernel << " M " << m << "/" << M << " n " << n << "/" << N << " K " << K;
+                        }
                 }
-        }
-    std::vector<float> x(33 * 4), w(4 * 4), y(33 * 4);
-    EXPECT_THROW(gemm_abt_few_rows(x.data(), w.data(), y.data(), 33, 4, 4), Error);
+    }
+    override_packed_kernel("");
+    EXPECT_THROW(override_packed_kernel("sse9"), Error);
+}
+
+// A Linear large enough to split over ComputeThreads gives the same bits on 1, 2 and 3 threads: each
+// output is summed by one thread in one order.
+TEST(PackedMatrix, SplitOverThreadsGivesTheSameBits) {
+    NormalRng rng(5);
+    const int M = 12, K = 512, N = 1536;
+    std::vector<float> A(static_cast<size_t>(M) * K), B(static_cast<size_t>(N) * K), bias(N);
+    rng.fill(A.data(), A.size());
+    rng.fill(B.data(), B.size());
+    rng.fill(bias.data(), bias.size());
+    Linear l;
+    l.in     = K;
+    l.out    = N;
+    l.weight = PackedMatrix::pack(B.data(), N, K);
+    l.bias   = Weights::make(N, [&](float* b) { std::copy(bias.begin(), bias.end(), b); });
+    ASSERT_GE(l.weight.bytes(), size_t{1} << 20);  // large enough to split
+    std::vector<std::vector<float>> out;
+    for (int threads : {1, 2, 3}) {
+        ComputeThreads::set_count(threads);
+        std::vector<float> y(static_cast<size_t>(M) * N);
+        for (int rep = 0; rep < 20; ++rep) l.forward(A.data(), M, y.data());  // helpers asleep and awake
+        out.push_back(y);
+    }
+    ComputeThreads::set_count(1);
+    EXPECT_EQ(out[0], out[1]);
+    EXPECT_EQ(out[0], out[2]);
+    double e = 0;  // and it is the product
+    for (int n = 0; n < N; n += 97) {
+        double want = bias[n];
+        for (int k = 0; k < K; ++k) want += double(A[k]) * B[static_cast<size_t>(n) * K + k];
+        e = std::max(e, std::abs(want - out[1][n]));
+    }
+    EXPECT_LT(e, 1e-3);
 }
 
 TEST(Weights, ArraysAreAlignedSharedAndOutliveTheirBlockMates) {
