@@ -1,6 +1,7 @@
 // The torch-free runtime (src/infer) beside the libtorch path, same model file, same requests, one
 // JSON object: per-step denoiser time (the guided 2-row forward), text encoding, decode (frames/s),
-// whole text -> joints request at 196 and 1960 frames, for the CPU configuration (the bundled model)
+// whole text -> joints request at 196 and 1960 frames (and the same decoding every lattice row
+// instead of one cycle per periodic stretch), for the CPU configuration (the bundled model)
 // and the paper's (an 8 x 512 denoiser with random weights built here: per step and 50 DDIM steps),
 // and the exactness table: per-stage max abs error between the two paths on the bundled model.
 #include <torch/torch.h>
@@ -162,6 +163,20 @@ int main(int argc, char** argv) {
             ms[li][0]             = t.median_ms;
             ms[li][1]             = i.median_ms;
             rj[std::to_string(T)] = {{"ms", pair(t.median_ms, i.median_ms)}, {"steps", q.steps}};
+            // The same request decoding every lattice row, not one cycle per periodic stretch.
+            auto every             = q;
+            every.decode_every_row = true;
+            auto te                = bench::time_it([&] { gt.generate(every); }, reps);
+            auto ie                = bench::time_it([&] { gi.generate(every); }, reps);
+            rj[std::to_string(T)]["ms_decoding_every_row"] = pair(te.median_ms, ie.median_ms);
+            const auto a = gi.generate(q), b = gi.generate(every);
+            double fe = 0, je = 0;
+            for (size_t j = 0; j < a.features.values.size(); ++j)
+                fe = std::max(fe, double(std::abs(a.features.values[j] - b.features.values[j])));
+            for (size_t j = 0; j < a.joints.xyz.size(); ++j)
+                je = std::max(je, std::abs(a.joints.xyz[j] - b.joints.xyz[j]));
+            rj[std::to_string(T)]["repeat_vs_every_row_max_abs"] = {{"features", fe},
+                                                                    {"joints_mm", je * 1000}};
         }
         rj["ratio_1960_over_196"]     = {{"torch", ms[1][0] / ms[0][0]}, {"infer", ms[1][1] / ms[0][1]}};
         cpu["request_text_to_joints"] = rj;

@@ -21,6 +21,12 @@ class PAEDecoder {
     int n_phases() const { return static_cast<int>(frequencies_.size()); }
     int signal_channels() const { return sin_only_ ? n_phases() : 2 * n_phases(); }
     int feature_dim() const { return static_cast<int>(mean_.size()); }
+    // Signal rows on each side that one output row depends on: the kernels' half-widths added.
+    int receptive_radius() const {
+        int r = 0;
+        for (const auto& c : layers_) r += c.kernel / 2;
+        return r;
+    }
     const std::vector<float>& mean() const { return mean_; }
     const std::vector<float>& std() const { return std_; }
 

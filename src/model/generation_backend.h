@@ -40,6 +40,8 @@ class GenerationBackend {
                                       const std::vector<uint8_t>& periodic, int G, int T) const = 0;
     // Signal [G, T, C] -> raw features [G, T, D].
     virtual std::vector<float> decode_signal(const std::vector<float>& signal, int G, int T) const = 0;
+    // How many signal rows on each side an output row of decode_signal depends on.
+    virtual int receptive_radius() const = 0;
 };
 
 }  // namespace phasefusion::model

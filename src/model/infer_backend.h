@@ -29,6 +29,7 @@ class InferBackend : public GenerationBackend {
     std::vector<float> signal(const std::vector<float>& X, const std::vector<float>& k,
                               const std::vector<uint8_t>& periodic, int G, int T) const override;
     std::vector<float> decode_signal(const std::vector<float>& signal, int G, int T) const override;
+    int receptive_radius() const override { return model_.decoder().receptive_radius(); }
 
     const infer::InferModel& model() const { return model_; }
 

@@ -8,6 +8,7 @@
 
 #include "compose/frame_clock.h"
 #include "compose/phase_mix.h"
+#include "compose/repeat_plan.h"
 #include "compose/root_motion.h"
 #include "core/error.h"
 #include "core/runtime.h"
@@ -195,7 +196,13 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
         if (!s.mix_text.empty())
             g.predicted = lerp_timing(g.predicted, predict_timing(s.mix_text), s.mix_weight);
         compose::SegmentTiming timing = g.predicted;
-        if (q.period > 0) timing.period = q.period;
+        if (q.period > 0) {
+            timing.period = q.period;
+        } else if (!q.loop) {
+            // Whole model frames (at most half a frame off, 1.4 % of a 36-frame walk cycle): the
+            // cycles then repeat row for row and are decoded once (compose/repeat_plan.h).
+            timing.period = std::round(timing.period);
+        }
         if (q.loop) {
             // Whole cycles nearest the length asked for; the period gives way (not the fps or tempo).
             const int cycles = std::max(1, static_cast<int>(std::lround(n_out[i] * step / timing.period)));
@@ -239,15 +246,18 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
         ++done;
         if (q.on_step) q.on_step(done, total_steps);
     };
-    auto decode_segment = [&](const std::vector<float>& x, const compose::TimeGrid& grid, int n_frames) {
+    // Model frames [first, end) of one segment alone, raw.
+    auto decode_segment = [&](const std::vector<float>& x, const compose::TimeGrid& grid, int first,
+                              int end) {
+        const int n_frames = end - first;
         std::vector<float> k(n_frames);
         std::vector<uint8_t> per(n_frames);
         for (int t = 0; t < n_frames; ++t) {
-            const auto p = compose::time_grid_at(grid, t);
+            const auto p = compose::time_grid_at(grid, first + t);
             k[t]         = p.k;
             per[t]       = p.periodic ? 1 : 0;
         }
-        motion::FeatureFrames f(n_frames, D);  // raw, model frames
+        motion::FeatureFrames f(n_frames, D);
         f.values = backend.decode_signal(backend.signal(x, k, per, 1, n_frames), 1, n_frames);
         return f;
     };
@@ -256,9 +266,11 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
         std::vector<float> pose = i == 0 ? q.start_pose : std::vector<float>{};
         if (i > 0 && q.join_pose) {
             const int L = static_cast<int>(std::lround(joins[i - 1] - (i >= 2 ? joins[i - 2] : 0.0))) + 1;
-            // A few frames past the join, so that the pose is not the decoder's padded edge.
-            motion::FeatureFrames f = decode_segment(X[i - 1], out.segments[i - 1].grid, L + 8);
-            pose.assign(f.row(L - 1), f.row(L - 1) + f.dim);
+            // A few frames past the join, so that the pose is not the decoder's padded edge; from
+            // the first frame the pose depends on (a long segment is not decoded for one frame).
+            const int first         = std::max(0, L - 1 - backend.receptive_radius());
+            motion::FeatureFrames f = decode_segment(X[i - 1], out.segments[i - 1].grid, first, L + 8);
+            pose.assign(f.row(L - 1 - first), f.row(L - 1 - first) + f.dim);
         }
         if (i == 0 && !q.start_pose.empty()) {
             GenerateRequest first = opts;
@@ -274,55 +286,101 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
     const int n_read = q.loop ? n_total + 1 : n_total;
     const auto plan  = compose::plan_lattice(n_read, step, 0, q.loop ? kLoopContext : 0);
     const int G = plan.density, Tm = plan.n_m;
-    // Each segment's signal only where its weight is not 0: from half the window before its start
+    // Each segment's time control where its weight is not 0: from half the window before its start
     // to half the window after its end (a timeline of many long segments stays linear in memory).
-    std::vector<float> S;  // [G, Tm, C]
+    struct Support {
+        int m_lo = 0, m_hi = 0;  // [m_lo, m_hi) of every sub-grid
+        std::vector<float> k, w;
+        std::vector<uint8_t> per;  // [G, m_hi - m_lo]
+    };
+    std::vector<Support> support(n);
+    std::vector<compose::RepeatRun> runs;
     for (size_t i = 0; i < n; ++i) {
+        Support& u      = support[i];
         const double t0 = out.segments[i].start_frame * step;
-        int m_lo = 0, m_hi = Tm;  // [m_lo, m_hi) of every sub-grid
+        u.m_hi          = Tm;
         if (n > 1) {
             // In double and clamped before the conversion: the open ends are +-infinity.
             const double lo = i > 0 ? joins[i - 1] - windows[i - 1] / 2 - plan.m_first - 1 : 0.0;
             const double hi =
                 i + 1 < n ? joins[i] + windows[i] / 2 - plan.m_first + 1 : static_cast<double>(Tm);
-            m_lo = static_cast<int>(std::clamp(std::floor(lo), 0.0, static_cast<double>(Tm)));
-            m_hi = static_cast<int>(
-                std::clamp(std::ceil(hi), static_cast<double>(m_lo), static_cast<double>(Tm)));
+            u.m_lo = static_cast<int>(std::clamp(std::floor(lo), 0.0, static_cast<double>(Tm)));
+            u.m_hi = static_cast<int>(
+                std::clamp(std::ceil(hi), static_cast<double>(u.m_lo), static_cast<double>(Tm)));
         }
-        const int len = m_hi - m_lo;
-        if (len == 0) continue;
-        std::vector<float> k(static_cast<size_t>(G) * len), w(k.size());
-        std::vector<uint8_t> per(k.size());
+        const int len = u.m_hi - u.m_lo;
+        u.k.resize(static_cast<size_t>(G) * len);
+        u.w.assign(u.k.size(), 1.f);
+        u.per.resize(u.k.size());
         for (int g = 0; g < G; ++g)
             for (int m = 0; m < len; ++m) {
-                const double t   = plan.time_of(g, m_lo + m);
+                const double t   = plan.time_of(g, u.m_lo + m);
                 const auto p     = compose::time_grid_at(out.segments[i].grid, t - t0);
                 const size_t idx = static_cast<size_t>(g) * len + m;
-                k[idx]           = p.k;
-                per[idx]         = p.periodic ? 1 : 0;
-                if (n > 1) w[idx] = static_cast<float>(compose::segment_weights(t, joins, windows)[i]);
+                u.k[idx]         = p.k;
+                u.per[idx]       = p.periodic ? 1 : 0;
+                if (n > 1) u.w[idx] = static_cast<float>(compose::segment_weights(t, joins, windows)[i]);
             }
-        std::vector<float> Si = backend.signal(X[i], k, per, G, len);  // [G, len, C]
+        // Rows where this segment alone plays whole cycles of a whole number of frames repeat
+        // (compose/repeat_plan.h): on every sub-grid, periodic and at weight 1.
+        const double P = out.segments[i].grid.period;
+        if (q.decode_every_row || P < 1 || P != std::floor(P)) continue;
+        int begin = -1;
+        for (int m = 0; m <= len; ++m) {
+            bool alone = m < len;
+            for (int g = 0; alone && g < G; ++g) {
+                const size_t idx = static_cast<size_t>(g) * len + m;
+                alone            = u.per[idx] && u.w[idx] == 1.f;
+            }
+            if (alone && begin < 0) begin = m;
+            if (!alone && begin >= 0) {
+                runs.push_back({u.m_lo + begin, u.m_lo + m, static_cast<int>(P)});
+                begin = -1;
+            }
+        }
+    }
+    const compose::RepeatPlan repeats = compose::plan_repeats(Tm, runs, backend.receptive_radius());
+    const int Tc                      = static_cast<int>(repeats.decoded.size());
+    // The signal on the decoded rows only, [G, Tc, C].
+    std::vector<float> S;
+    for (size_t i = 0; i < n; ++i) {
+        const Support& u = support[i];
+        const int len    = u.m_hi - u.m_lo;
+        const auto first = std::lower_bound(repeats.decoded.begin(), repeats.decoded.end(), u.m_lo);
+        const auto last  = std::lower_bound(first, repeats.decoded.end(), u.m_hi);
+        const int c0 = static_cast<int>(first - repeats.decoded.begin()), lc = static_cast<int>(last - first);
+        if (lc == 0) continue;
+        std::vector<float> k(static_cast<size_t>(G) * lc), w(k.size());
+        std::vector<uint8_t> per(k.size());
+        for (int g = 0; g < G; ++g)
+            for (int c = 0; c < lc; ++c) {
+                const size_t from = static_cast<size_t>(g) * len + (repeats.decoded[c0 + c] - u.m_lo);
+                const size_t to   = static_cast<size_t>(g) * lc + c;
+                k[to]             = u.k[from];
+                per[to]           = u.per[from];
+                w[to]             = u.w[from];
+            }
+        std::vector<float> Si = backend.signal(X[i], k, per, G, lc);  // [G, lc, C]
         if (n == 1) {
             S = std::move(Si);
         } else {
-            if (S.empty()) S.assign(static_cast<size_t>(G) * Tm * C, 0.f);
+            if (S.empty()) S.assign(static_cast<size_t>(G) * Tc * C, 0.f);
             for (int g = 0; g < G; ++g)
-                for (int m = 0; m < len; ++m) {
-                    const float wt   = w[static_cast<size_t>(g) * len + m];
-                    const float* src = &Si[(static_cast<size_t>(g) * len + m) * C];
-                    float* dst       = &S[(static_cast<size_t>(g) * Tm + m_lo + m) * C];
-                    for (int c = 0; c < C; ++c) dst[c] += wt * src[c];
+                for (int c = 0; c < lc; ++c) {
+                    const float wt   = w[static_cast<size_t>(g) * lc + c];
+                    const float* src = &Si[(static_cast<size_t>(g) * lc + c) * C];
+                    float* dst       = &S[(static_cast<size_t>(g) * Tc + c0 + c) * C];
+                    for (int j = 0; j < C; ++j) dst[j] += wt * src[j];
                 }
         }
     }
-    const std::vector<float> raw = backend.decode_signal(S, G, Tm);  // [G, Tm, D]
+    const std::vector<float> raw = backend.decode_signal(S, G, Tc);  // [G, Tc, D]
     motion::FeatureFrames f(n_read, D);
     const float* base = raw.data();
     for (int j = 0; j < n_read; ++j) {
         const auto& r  = plan.reads[j];
-        const float* a = base + (static_cast<size_t>(r.g0) * Tm + r.m0) * D;
-        const float* b = base + (static_cast<size_t>(r.g1) * Tm + r.m1) * D;
+        const float* a = base + (static_cast<size_t>(r.g0) * Tc + repeats.source[r.m0]) * D;
+        const float* b = base + (static_cast<size_t>(r.g1) * Tc + repeats.source[r.m1]) * D;
         float* dst     = f.row(j);
         for (int c = 0; c < D; ++c) dst[c] = r.w1 == 0.f ? a[c] : a[c] + r.w1 * (b[c] - a[c]);
     }

@@ -74,6 +74,9 @@ struct GenerateRequest {
     double eta                 = 0;
     double period = 0;  // model frames; > 0 overrides the predicted period (the ramps stay predicted)
     int threads   = 0;  // 0: all cores
+    // Decode every lattice row instead of one cycle of each periodic stretch (compose/repeat_plan.h):
+    // the reference the repetition is tested and measured against.
+    bool decode_every_row = false;
     std::function<void(int done, int total)> on_step;
 
     static GenerateRequest single(std::string text, int n_frames, uint64_t seed = 0);

@@ -109,6 +109,12 @@ std::vector<float> TorchBackend::signal(const std::vector<float>& X, const std::
     return std::vector<float>(S.data_ptr<float>(), S.data_ptr<float>() + S.numel());
 }
 
+int TorchBackend::receptive_radius() const {
+    // Four convolutions of the decoder's kernel (phase/pae_model.cpp, conv_stack).
+    const auto& c = gen_.codec().config();
+    return 4 * ((c.kind == phase::PAEKind::Periodic ? c.decoder_kernel : c.deepphase_kernel) / 2);
+}
+
 std::vector<float> TorchBackend::decode_signal(const std::vector<float>& s, int G, int T) const {
     torch::NoGradGuard no_grad;
     const auto& codec = gen_.codec();

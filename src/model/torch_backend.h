@@ -31,6 +31,7 @@ class TorchBackend : public GenerationBackend {
     std::vector<float> signal(const std::vector<float>& X, const std::vector<float>& k,
                               const std::vector<uint8_t>& periodic, int G, int T) const override;
     std::vector<float> decode_signal(const std::vector<float>& signal, int G, int T) const override;
+    int receptive_radius() const override;
 
     const MotionGenerator& generator() const { return gen_; }
 

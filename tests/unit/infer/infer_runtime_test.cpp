@@ -3,7 +3,8 @@
 // memory (alignment, sharing, the reader's errors), the packed product of the denoiser's layers
 // (every kernel, any thread count), the decoder's im2col convolution against a
 // direct one, and text -> joints on the bundled model (deterministic per seed, finite, seeds
-// differ). Agreement with libtorch: infer_exactness_test.
+// differ), one cycle decoded per periodic stretch against every row. Agreement with libtorch:
+// infer_exactness_test.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -278,6 +279,54 @@ TEST(InferTextToMotion, BundledModelIsDeterministicPerSeed) {
     for (double v : a.joints.xyz) ASSERT_TRUE(std::isfinite(v));
     q.segments[0].seed = 4;
     EXPECT_NE(gen.generate(q).joints.xyz, a.joints.xyz);
+}
+
+// Decoding one cycle of each periodic stretch (compose/repeat_plan.h) against decoding every row,
+// on the bundled model: a 98 s walk, three segments at 30 fps (interleaved sub-grids, joins), a
+// loop (its period is whole only by chance: then it is decoded in full). Both read the same
+// signal; they differ only where float k at t and t + P rounds apart.
+TEST(InferTextToMotion, RepeatedCyclesMatchDecodingEveryRow) {
+    auto gen     = model::TextToMotion::load(bundled_model());
+    auto compare = [&](model::GenerateRequest q, const char* what) -> model::GeneratedMotion {
+        q.threads          = 1;
+        q.decode_every_row = true;
+        const auto every   = gen.generate(q);
+        q.decode_every_row = false;
+        const auto once    = gen.generate(q);
+        EXPECT_EQ(once.features.values.size(), every.features.values.size()) << what;
+        if (once.features.values.size() != every.features.values.size()) return once;
+        double fe = 0, je = 0;
+        for (size_t i = 0; i < once.features.values.size(); ++i)
+            fe = std::max(fe, double(std::abs(once.features.values[i] - every.features.values[i])));
+        for (size_t i = 0; i < once.joints.xyz.size(); ++i)
+            je = std::max(je, std::abs(once.joints.xyz[i] - every.joints.xyz[i]));
+        EXPECT_LT(fe, 1e-3) << what;
+        // Metres. The root is the sum of every frame's increment: 98 s of walking drifts 2.5 mm
+        // (float k near 50 cycles is 4e-6 coarse on the every-row side).
+        EXPECT_LT(je, 5e-3) << what;
+        return once;
+    };
+    auto walk    = model::GenerateRequest::single("a person walks forward", 1960, 2);
+    const auto w = compare(walk, "1960 frames");
+    // The stretch does repeat: a pose two cycles apart is the same, bit for bit, in the middle.
+    const int P = static_cast<int>(w.segments[0].grid.period);
+    ASSERT_EQ(P, w.segments[0].grid.period);
+    for (int c = 4; c < w.features.dim; ++c)  // past the root's increments, which are integrated
+        EXPECT_EQ(w.features.values[static_cast<size_t>(900) * w.features.dim + c],
+                  w.features.values[static_cast<size_t>(900 + 2 * P) * w.features.dim + c]);
+
+    auto three = model::GenerateRequest::single("a person walks forward", 300, 5);
+    three.fps  = 30;
+    for (const char* text : {"a person runs forward", "a person waves the right hand"}) {
+        auto s     = three.segments[0];
+        s.text     = text;
+        s.n_frames = 400;
+        three.segments.push_back(s);
+    }
+    compare(three, "three segments at 30 fps");
+    auto loop = model::GenerateRequest::single("a person walks forward", 800, 7);
+    loop.loop = true;
+    compare(loop, "a loop");
 }
 
 }  // namespace
