@@ -53,7 +53,7 @@ double cadence_frames(const FeatureFrames& f, int from, int to) {
     if (n < 8) return 0;
     std::vector<double> mean(C, 0);
     for (int t = from; t < to; ++t)
-        for (int c = 0; c < C; ++c) mean[c] += f.row(t)[L.ric.begin + c] / n;
+        for (int c = 0; c < C; ++c) mean[c] += f.row(t)[L.ric.begin + c] / static_cast<double>(n);
     auto corr = [&](int lag) {
         double s = 0, s0 = 0;
         for (int t = from; t + lag < to; ++t)
@@ -170,7 +170,7 @@ std::string composition_report(const CompositionReportOptions& o) {
             // The second prompt alone, same seed: what "staying on the prompt" is measured against.
             auto alone     = base_request();
             alone.segments = {
-                model::PromptSegment{pairs[p].second, seg_frames, static_cast<uint64_t>(s + 1)}};
+                model::PromptSegment::of(pairs[p].second, seg_frames, static_cast<uint64_t>(s + 1))};
             const auto alone_m      = gen.generate(alone);
             const FeatureFrames ref = alone_m.features;
             // Generated motion with no join: its jerk at the same place, the level a join is judged against.
@@ -179,8 +179,8 @@ std::string composition_report(const CompositionReportOptions& o) {
             for (size_t v = 0; v < variants.size(); ++v) {
                 auto q     = base_request();
                 q.segments = {
-                    model::PromptSegment{pairs[p].first, seg_frames, static_cast<uint64_t>(s)},
-                    model::PromptSegment{pairs[p].second, seg_frames, static_cast<uint64_t>(s + 1)}};
+                    model::PromptSegment::of(pairs[p].first, seg_frames, static_cast<uint64_t>(s)),
+                    model::PromptSegment::of(pairs[p].second, seg_frames, static_cast<uint64_t>(s + 1))};
                 q.join_pose     = variants[v].join_pose;
                 q.blend_frames  = variants[v].blend;
                 q.pose_guidance = variants[v].pose_guidance;
@@ -220,7 +220,7 @@ std::string composition_report(const CompositionReportOptions& o) {
         std::copy(pose.begin(), pose.end(), given.values.begin());
         auto q     = base_request();
         q.segments = {
-            model::PromptSegment{prompts[i % prompts.size()], seg_frames, static_cast<uint64_t>(i)}};
+            model::PromptSegment::of(prompts[i % prompts.size()], seg_frames, static_cast<uint64_t>(i))};
         const auto a          = gen.generate(q);
         q.start_pose          = pose;
         const auto c          = gen.generate(q);  // the default: the paper's weight for a given pose
@@ -250,7 +250,7 @@ std::string composition_report(const CompositionReportOptions& o) {
     for (const auto& text : prompts)
         for (bool in_place : {false, true}) {
             auto q         = base_request();
-            q.segments     = {model::PromptSegment{text, 60, 0}};
+            q.segments     = {model::PromptSegment::of(text, 60, 0)};
             q.loop         = true;
             q.in_place     = in_place;
             const auto m   = gen.generate(q);
@@ -280,7 +280,7 @@ std::string composition_report(const CompositionReportOptions& o) {
         std::vector<model::GeneratedMotion> ms;
         for (double rate : {20.0, 30.0, 60.0, 24.0}) {
             auto q     = base_request();
-            q.segments = {model::PromptSegment{"a person walks forward", static_cast<int>(6 * rate), 0}};
+            q.segments = {model::PromptSegment::of("a person walks forward", static_cast<int>(6 * rate), 0)};
             q.fps      = rate;
             ms.push_back(gen.generate(q));
             bar.advance(1);
@@ -311,7 +311,7 @@ std::string composition_report(const CompositionReportOptions& o) {
     double cadence_at_1 = 0;
     for (double x : {1.0, 0.5, 2.0}) {
         auto q         = base_request();
-        q.segments     = {model::PromptSegment{"a person walks forward", 160, 0}};
+        q.segments     = {model::PromptSegment::of("a person walks forward", 160, 0)};
         q.tempo        = x;
         const auto m   = gen.generate(q);
         const auto& g  = m.segments.front().grid;

@@ -161,9 +161,10 @@ EvaluationReport evaluate(const EvaluationOptions& o) {
         q.steps   = steps;
         q.threads = o.threads;
         if (mode == "generative")
-            for (int i = 0; i < L; ++i) q.segments.push_back({text, n, seed + static_cast<uint64_t>(i), g});
+            for (int i = 0; i < L; ++i)
+                q.segments.push_back(model::PromptSegment::of(text, n, seed + static_cast<uint64_t>(i), g));
         else
-            q.segments.push_back({text, L * n, seed, g});
+            q.segments.push_back(model::PromptSegment::of(text, L * n, seed, g));
         auto f = gen.generate(q).features;
         // The last clip-length window.
         motion::FeatureFrames w(n, f.dim);

@@ -144,8 +144,8 @@ json evaluate_transitions(const model::TextToMotion& gen, const phase::PhaseCode
             model::GenerateRequest q;
             q.steps         = o.steps;
             q.threads       = o.threads;
-            q.segments      = {model::PromptSegment{pairs[p].first, n, o.seed + 2 * p, o.guidance},
-                               model::PromptSegment{pairs[p].second, n, o.seed + 2 * p + 1, o.guidance}};
+            q.segments      = {model::PromptSegment::of(pairs[p].first, n, o.seed + 2 * p, o.guidance),
+                               model::PromptSegment::of(pairs[p].second, n, o.seed + 2 * p + 1, o.guidance)};
             q.blend_frames  = way.blend;
             q.join_pose     = way.join_pose;
             q.pose_guidance = way.pose_guidance;
@@ -164,8 +164,8 @@ json evaluate_transitions(const model::TextToMotion& gen, const phase::PhaseCode
         q.steps      = o.steps;
         q.threads    = o.threads;
         q.loop       = true;
-        q.segments   = {model::PromptSegment{pairs[static_cast<size_t>(i) % pairs.size()].first, n,
-                                           o.seed + 7919ULL + static_cast<uint64_t>(i), o.guidance}};
+        q.segments   = {model::PromptSegment::of(pairs[static_cast<size_t>(i) % pairs.size()].first, n,
+                                                 o.seed + 7919ULL + static_cast<uint64_t>(i), o.guidance)};
         const auto m = gen.generate(q);
         JointPositions all(m.joints.n_frames + 1, m.joints.n_joints);
         std::copy(m.joints.xyz.begin(), m.joints.xyz.end(), all.xyz.begin());

@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "compose/time_grid.h"
@@ -41,6 +42,21 @@ struct PromptSegment {
     // Paper fig. 3: blend this prompt's phase parameters with another's (compose/phase_mix.h).
     std::string mix_text;
     double mix_weight = 0.5;
+
+    // The fields a plan usually sets, the others at their defaults (a brace list that stops early
+    // leaves them to -Wmissing-field-initializers).
+    static PromptSegment of(std::string text, int n_frames, uint64_t seed) {
+        PromptSegment s;
+        s.text     = std::move(text);
+        s.n_frames = n_frames;
+        s.seed     = seed;
+        return s;
+    }
+    static PromptSegment of(std::string text, int n_frames, uint64_t seed, double guidance) {
+        PromptSegment s = of(std::move(text), n_frames, seed);
+        s.guidance      = guidance;
+        return s;
+    }
 };
 
 // Text to motion (paper 3.4): per segment, text features -> DDIM/DDPM with classifier-free

@@ -21,10 +21,10 @@ double abs_max(const Vec3& v) {
 // by the leg-length ratio measured on frame 0 only.
 JointPositions uniform_skeleton(const JointPositions& src, const HmlSkeleton& sk,
                                 const std::vector<Vec3>& tgt, double& scale_rt) {
-    const int J    = sk.n_joints();
-    auto length    = [&](int j) { return norm(src.at(0, j) - src.at(0, sk.parents[j])); };
-    double src_leg = length(sk.l_idx1) + length(sk.l_idx2);
-    double tgt_leg = abs_max(tgt[sk.l_idx1]) + abs_max(tgt[sk.l_idx2]);
+    const int J      = sk.n_joints();
+    auto bone_length = [&](int j) { return norm(src.at(0, j) - src.at(0, sk.parents[j])); };
+    double src_leg   = bone_length(sk.l_idx1) + bone_length(sk.l_idx2);
+    double tgt_leg   = abs_max(tgt[sk.l_idx1]) + abs_max(tgt[sk.l_idx2]);
     PF_EXPECT_INPUT(src_leg > 0 && std::isfinite(src_leg), (Where{"", 0, "joints"}),
                     "the leg bones ({}-{}, {}-{}) have zero length at frame 0: not a skeleton",
                     sk.parents[sk.l_idx1], sk.l_idx1, sk.parents[sk.l_idx2], sk.l_idx2);

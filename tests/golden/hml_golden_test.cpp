@@ -105,9 +105,12 @@ TEST_P(HmlGolden, FeaturesUniformGlobalRecover) {
         io::read_offsets_npy(test::shared_path(kDir + c["params"]["target_offsets"].get<std::string>()), J);
     auto result = motion::extract_hml_features(joints, sk, target);
 
-    if (c.contains("scale_rt")) EXPECT_NEAR(result.scale_rt, c["scale_rt"].get<double>(), 1e-6);
-    if (c.contains("floor_height"))
+    if (c.contains("scale_rt")) {
+        EXPECT_NEAR(result.scale_rt, c["scale_rt"].get<double>(), 1e-6);
+    }
+    if (c.contains("floor_height")) {
         EXPECT_NEAR(result.floor_height, c["floor_height"].get<double>(), kit ? 1e-2 : 1e-5);
+    }
 
     // Intermediates.
     double tol_pos = kit ? 1e-2 : 1e-5;
