@@ -170,9 +170,8 @@ int main(int argc, char** argv) {
             auto ie                = bench::time_it([&] { gi.generate(every); }, reps);
             rj[std::to_string(T)]["ms_decoding_every_row"] = pair(te.median_ms, ie.median_ms);
             const auto a = gi.generate(q), b = gi.generate(every);
-            double fe = 0, je = 0;
-            for (size_t j = 0; j < a.features.values.size(); ++j)
-                fe = std::max(fe, double(std::abs(a.features.values[j] - b.features.values[j])));
+            const double fe = max_abs(a.features.values, b.features.values);
+            double je       = 0;
             for (size_t j = 0; j < a.joints.xyz.size(); ++j)
                 je = std::max(je, std::abs(a.joints.xyz[j] - b.joints.xyz[j]));
             rj[std::to_string(T)]["repeat_vs_every_row_max_abs"] = {{"features", fe},

@@ -106,30 +106,21 @@ struct Avx2Rows {
     }
 };
 
-template <template <int> class Rows, int... Rs>
-void dispatch_tail(int r, const float* A, int lda, const float* p, int K, float* C, int ldc, int n) {
-    ((r == Rs ? (Rows<Rs>::run(A, lda, p, K, C, ldc, n), true) : false) || ...);
-}
-
-void panel_avx512(const float* A, int lda, int rows, const float* panel, int K, float* C, int ldc, int n) {
+// Rows in groups of G by Rows<G>, the rest (fewer than G) by the kernel of their own count.
+template <template <int> class Rows, int G, int... Tails>
+void panel_in_groups(const float* A, int lda, int rows, const float* panel, int K, float* C, int ldc, int n) {
     int r = 0;
-    for (; r + 6 <= rows; r += 6)
-        rows_avx512<6>(A + static_cast<size_t>(r) * lda, lda, panel, K, C + static_cast<size_t>(r) * ldc, ldc,
-                       n);
-    if (r < rows)
-        dispatch_tail<Avx512Rows, 1, 2, 3, 4, 5>(rows - r, A + static_cast<size_t>(r) * lda, lda, panel, K,
-                                                 C + static_cast<size_t>(r) * ldc, ldc, n);
-}
-
-void panel_avx2(const float* A, int lda, int rows, const float* panel, int K, float* C, int ldc, int n) {
-    int r = 0;
-    for (; r + 3 <= rows; r += 3)
-        rows_avx2<3>(A + static_cast<size_t>(r) * lda, lda, panel, K, C + static_cast<size_t>(r) * ldc, ldc,
+    for (; r + G <= rows; r += G)
+        Rows<G>::run(A + static_cast<size_t>(r) * lda, lda, panel, K, C + static_cast<size_t>(r) * ldc, ldc,
                      n);
-    if (r < rows)
-        dispatch_tail<Avx2Rows, 1, 2>(rows - r, A + static_cast<size_t>(r) * lda, lda, panel, K,
-                                      C + static_cast<size_t>(r) * ldc, ldc, n);
+    const int left = rows - r;
+    const float* a = A + static_cast<size_t>(r) * lda;
+    float* c       = C + static_cast<size_t>(r) * ldc;
+    (void)((left == Tails ? (Rows<Tails>::run(a, lda, panel, K, c, ldc, n), true) : false) || ...);
 }
+
+constexpr auto panel_avx512 = panel_in_groups<Avx512Rows, 6, 1, 2, 3, 4, 5>;
+constexpr auto panel_avx2   = panel_in_groups<Avx2Rows, 3, 1, 2>;
 #endif
 
 using PanelKernel = void (*)(const float*, int, int, const float*, int, float*, int, int);
