@@ -47,3 +47,8 @@ if(PF_WITH_TORCH)
     target_link_libraries(bench_serve PRIVATE PkgConfig::CPP_HTTPLIB Threads::Threads)
     pf_set_warnings(bench_serve)
 endif()
+
+# The clean-up stage, raw against cleaned motion of the bundled model; one JSON object. Torch-free.
+add_executable(bench_cleanup cleanup_bench.cpp)
+target_link_libraries(bench_cleanup PRIVATE pf_generate pf_eval_motion pf_rig pf_core)
+pf_set_warnings(bench_cleanup)

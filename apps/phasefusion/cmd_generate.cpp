@@ -38,6 +38,7 @@ struct GenerateFlags {
     int samples = 1, steps = model::kDefaultSteps, threads = 0, blend_frames = -1, start_frame = -1;
     double guidance = 2.5, eta = 0, period = 0, fps = 20, tempo = 1;
     bool loop = false, in_place = false, no_join_pose = false, no_progress = false, at_origin = false;
+    bool no_cleanup = false, raw = false;
     double pose_guidance = model::kDefaultPoseGuidance;
 };
 
@@ -178,6 +179,12 @@ RunFn setup_generate(CLI::App& app) {
     app.add_option("--period", f->period,
                    "Frames (at 20 fps) per cycle, overriding the period the model predicts")
         ->check(CLI::Range(1.0, 100000.0));
+    app.add_flag("--no-cleanup", f->no_cleanup,
+                 "No clean-up: the joints as the features recover them, feet sliding and bones "
+                 "stretching (the bytes of builds before the clean-up; docs/cleanup.md)");
+    app.add_flag("--raw", f->raw,
+                 "Joint outputs (.json, --joints, the BVH's fit) as the features recover them, for "
+                 "comparison; the .json keeps the clean-up's contacts");
     app.add_option("--threads", f->threads, "Threads (default: all cores)")->check(CLI::Range(1, 256));
     app.add_flag("--no-progress", f->no_progress, "No progress bar");
     return [f, &app]() {
@@ -260,6 +267,10 @@ RunFn setup_generate(CLI::App& app) {
         gs.eta           = f->eta;
         gs.period        = f->period;
         gs.threads       = f->threads;
+        gs.cleanup       = !f->no_cleanup && tl.cleanup;
+        PF_EXPECT_INPUT(!f->raw || gs.cleanup, (Where{"", 0, "--raw"}),
+                        "--raw shows the raw joints beside the clean-up's contacts; drop --no-cleanup "
+                        "(which alone gives the raw joints)");
         model::ProvenanceSources sources;
         sources.start_pose      = f->start_pose;
         sources.start_frame     = f->start_frame;
@@ -276,6 +287,7 @@ RunFn setup_generate(CLI::App& app) {
                 if (done == total) bar->finish();
             };
             model::GeneratedMotion m = gen.generate(q);
+            if (f->raw) m.joints = m.raw_joints;
             // Frame 0 stands where the given frame stands, facing where it faces.
             if (source_frame >= 0 && !f->at_origin)
                 compose::continue_from(m.joints, source.joints, source_frame);

@@ -18,8 +18,8 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::array<std::string_view, 8> kTopKeys     = {"fps",          "tempo", "seed",     "guidance",
-                                                          "blend_frames", "loop",  "in_place", "segments"};
+constexpr std::array<std::string_view, 9> kTopKeys = {
+    "fps", "tempo", "seed", "guidance", "blend_frames", "loop", "in_place", "cleanup", "segments"};
 constexpr std::array<std::string_view, 7> kSegmentKeys = {"text",     "seconds",      "frames", "seed",
                                                           "guidance", "blend_frames", "mix"};
 constexpr std::array<std::string_view, 2> kMixKeys     = {"text", "weight"};
@@ -318,6 +318,7 @@ Timeline parse_timeline_json(const std::string& text, const std::string& source)
         t.blend_frames = read_int(j["blend_frames"], source, "blend_frames", "[0, 200]");
     if (j.contains("loop")) t.loop = read_bool(j["loop"], source, "loop");
     if (j.contains("in_place")) t.in_place = read_bool(j["in_place"], source, "in_place");
+    if (j.contains("cleanup")) t.cleanup = read_bool(j["cleanup"], source, "cleanup");
     PF_EXPECT_INPUT(j.contains("segments"), (Where{source, 0, "segments"}),
                     "missing: an array of segments {{\"text\": ..., \"seconds\" or \"frames\": ...}}");
     const json& segments = j["segments"];
@@ -355,6 +356,7 @@ std::string timeline_to_json(const Timeline& timeline) {
     if (timeline.blend_frames) j["blend_frames"] = *timeline.blend_frames;
     if (timeline.loop) j["loop"] = true;
     if (timeline.in_place) j["in_place"] = true;
+    if (!timeline.cleanup) j["cleanup"] = false;
     j["segments"] = nlohmann::ordered_json::array();
     for (const TimelineSegment& s : timeline.segments) j["segments"].push_back(segment_to_json(s));
     // nlohmann writes doubles in the shortest form that reads back to the same value.

@@ -56,6 +56,7 @@ struct Timeline {
     std::optional<int> blend_frames;        // [0, 200], default for every join
     bool loop     = false;                  // only with exactly one segment
     bool in_place = false;                  // only with loop
+    bool cleanup  = true;                   // false: no clean-up stage (rig/motion_cleanup.h)
 
     bool operator==(const Timeline&) const = default;
 };

@@ -9,7 +9,7 @@ pf_set_warnings(pf_model_file)
 # sit here beside the pipeline they use.
 add_library(pf_generate STATIC infer_backend.cpp text_to_motion.cpp
                                generate_settings.cpp generation_output.cpp motion_continuation.cpp sample_motion.cpp)
-target_link_libraries(pf_generate PUBLIC pf_model_file pf_compose pf_infer pf_io pf_motion)
+target_link_libraries(pf_generate PUBLIC pf_model_file pf_compose pf_infer pf_io pf_motion pf_rig)
 pf_set_warnings(pf_generate)
 
 if(PF_WITH_TORCH)

@@ -28,6 +28,7 @@ GenerateRequest request_from_timeline(const compose::Timeline& tl, const Generat
     q.tempo         = s.tempo;
     q.loop          = s.loop;
     q.in_place      = s.in_place;
+    q.cleanup       = s.cleanup;
     q.join_pose     = s.join_pose;
     q.pose_guidance = s.pose_guidance;
     q.blend_frames  = s.blend_frames;

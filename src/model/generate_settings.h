@@ -28,6 +28,7 @@ struct GenerateSettings {
     double eta           = 0;
     double period        = 0;
     int threads          = 0;
+    bool cleanup         = true;
 };
 
 // The request `generate` runs for sample `sample` (0-based) of a timeline: each segment's length

@@ -61,6 +61,8 @@ json generated_provenance_json(const GeneratedMotion& m, const GenerateRequest& 
                          {"start_frame", src.start_frame},
                          {"timeline", src.timeline}};
     if (q.loop) request["loop_cycles"] = m.loop_cycles;
+    // Only when on, so that --no-cleanup writes what earlier builds wrote.
+    if (!m.contacts.empty()) request["cleanup"] = true;
     return {{"request", request},
             {"model",
              {{"name", info.name},
@@ -87,7 +89,8 @@ std::string format_generated_motion(MotionFormat format, const GeneratedMotion& 
         case MotionFormat::Json:
             break;
     }
-    return io::format_motion_json(m.joints, sk, m.fps, segments.dump(), provenance.dump());
+    return io::format_motion_json(m.joints, sk, m.fps, segments.dump(), provenance.dump(),
+                                  m.contacts.empty() ? nullptr : &m.contacts);
 }
 
 std::string format_side_json(const json& segments, const json& provenance, const std::string& output_name) {

@@ -29,6 +29,7 @@ GeneratedMotion continue_motion(const TextToMotion& model, const ContinuationPoi
     q.loop = q.in_place   = false;
     q.start_pose          = from.features;
     q.start_pose_guidance = q.pose_guidance;  // the --then join's weight, not a user's start pose's
+    q.cleanup             = false;            // after the motion is placed and eased onto `from`
     GeneratedMotion m     = model.generate(q);
     compose::continue_from(m.joints, from.joints, 0);
     // The sampled frame 0 is near `from`'s pose, not on it (the pose guides the sampling, it does
@@ -44,9 +45,14 @@ GeneratedMotion continue_motion(const TextToMotion& model, const ContinuationPoi
         const double w = 0.5 * (1 + std::cos(3.14159265358979323846 * t / window));
         for (int j = 0; j < J0; ++j) m.joints.set(t, j, m.joints.at(t, j) + delta[j] * w);
     }
+    if (options.cleanup) clean_generated_motion(m, q);
     const int n = m.joints.n_frames - 1, J = m.joints.n_joints, D = m.features.dim;
-    m.joints.xyz.erase(m.joints.xyz.begin(), m.joints.xyz.begin() + static_cast<long>(J) * 3);
-    m.joints.n_frames = n;
+    for (motion::JointPositions* joints : {&m.joints, &m.raw_joints}) {
+        if (joints->n_frames != n + 1) continue;
+        joints->xyz.erase(joints->xyz.begin(), joints->xyz.begin() + static_cast<long>(J) * 3);
+        joints->n_frames = n;
+    }
+    if (!m.contacts.empty()) m.contacts.erase(m.contacts.begin(), m.contacts.begin() + 4);
     m.features.values.erase(m.features.values.begin(), m.features.values.begin() + D);
     m.features.n_frames = n;
     for (auto& s : m.segments) {

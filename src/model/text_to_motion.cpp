@@ -18,6 +18,7 @@
 #include "model/text_to_motion_impl.h"
 #include "motion/hml_recover.h"
 #include "motion/hml_skeleton.h"
+#include "rig/motion_cleanup.h"
 #include "text/word_vocabulary.h"
 
 namespace phasefusion::model {
@@ -172,29 +173,83 @@ std::vector<float> TextToMotion::sample_phase_params(const PromptSegment& seg, c
     return compose::mix_phase_params(a, sample_one(seg.mix_text), seg.mix_weight);
 }
 
-GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
-    validate_request(q, feature_dim());
-    const GenerationBackend& backend = *impl_->backend;
-    backend.set_threads(q.threads > 0 ? q.threads : runtime_threads());
-    const int C = backend.signal_channels(), D = backend.feature_dim();
-    const double step = compose::FrameClock{q.fps, q.tempo, 20.0}.step();
-    const size_t n    = q.segments.size();
+namespace {
 
-    GeneratedMotion out;
-    out.fps = q.fps;
-    std::vector<int> n_out(n);
-    for (size_t i = 0; i < n; ++i) n_out[i] = q.segments[i].n_frames;
+// The pipeline of TextToMotion::generate, stage by stage: plan -> sample -> signal -> decode ->
+// recover -> clean. Each stage is a function of what the ones before it made.
 
-    // Plans: each segment's timing and time grid in model frames, local to its start.
-    out.segments.resize(n);
+// Stage 1, plan: each segment's timing and time grid in model frames (local to its start), its
+// output frames, and the joins between segments in model time with their cross-fade windows.
+struct TimelinePlan {
+    std::vector<GeneratedSegment> segments;
+    std::vector<int> n_out;  // output frames per segment
+    int n_total     = 0;
+    int loop_cycles = 0;
+    std::vector<double> joins, windows;  // model frames
+};
+
+// Stage 3, signal: the phase signal of the whole timeline on the decoder's lattice, on the rows
+// that are decoded (one cycle of a periodic stretch, compose/repeat_plan.h).
+struct LatticeSignal {
+    compose::LatticePlan lattice;
+    compose::RepeatPlan repeats;
+    std::vector<float> values;  // [G, Tc, C], Tc = repeats.decoded.size()
+    int n_read = 0;             // output frames read off the lattice (a loop: one past its end)
+};
+
+// Stage 5, recover: joints from the features; a loop's extra frame split off.
+struct RecoveredMotion {
+    motion::FeatureFrames features;  // [T, D]
+    motion::JointPositions joints;   // [T, J, 3]
+    motion::FeatureFrames next_features;
+    motion::JointPositions loop_next;  // [1, J, 3] a loop's next cycle's first frame; else empty
+};
+
+// A segment's support on the lattice: where its weight is not 0, from half the window before its
+// start to half the window after its end (a timeline of many long segments stays linear in memory).
+struct Support {
+    int m_lo = 0, m_hi = 0;  // [m_lo, m_hi) of every sub-grid
+    std::vector<float> k, w;
+    std::vector<uint8_t> per;  // [G, m_hi - m_lo]
+};
+
+class GeneratePipeline {
+  public:
+    GeneratePipeline(const TextToMotion& model, const GenerationBackend& backend, const GenerateRequest& q)
+        : model_(model), backend_(backend), q_(q), step_(compose::FrameClock{q.fps, q.tempo, 20.0}.step()) {}
+
+    TimelinePlan plan() const;
+    std::vector<std::vector<float>> sample(const TimelinePlan& plan, int& n_denoiser_calls) const;
+    LatticeSignal signal(const TimelinePlan& plan, const std::vector<std::vector<float>>& X) const;
+    motion::FeatureFrames decode(const LatticeSignal& signal) const;
+    RecoveredMotion recover(motion::FeatureFrames features, int n_total) const;
+
+  private:
+    motion::FeatureFrames decode_segment(const std::vector<float>& x, const compose::TimeGrid& grid,
+                                         int first, int end) const;
+    Support support_of(const TimelinePlan& plan, size_t i, const compose::LatticePlan& lattice) const;
+
+    const TextToMotion& model_;
+    const GenerationBackend& backend_;
+    const GenerateRequest& q_;
+    const double step_;
+};
+
+TimelinePlan GeneratePipeline::plan() const {
+    const auto& q  = q_;
+    const size_t n = q.segments.size();
+    TimelinePlan p;
+    p.n_out.resize(n);
+    for (size_t i = 0; i < n; ++i) p.n_out[i] = q.segments[i].n_frames;
+    p.segments.resize(n);
     int start = 0;
     for (size_t i = 0; i < n; ++i) {
         const auto& s = q.segments[i];
-        auto& g       = out.segments[i];
+        auto& g       = p.segments[i];
         g.text        = s.text;
-        g.predicted   = predict_timing(s.text);
+        g.predicted   = model_.predict_timing(s.text);
         if (!s.mix_text.empty())
-            g.predicted = lerp_timing(g.predicted, predict_timing(s.mix_text), s.mix_weight);
+            g.predicted = lerp_timing(g.predicted, model_.predict_timing(s.mix_text), s.mix_weight);
         compose::SegmentTiming timing = g.predicted;
         if (q.period > 0) {
             timing.period = q.period;
@@ -205,201 +260,278 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
         }
         if (q.loop) {
             // Whole cycles nearest the length asked for; the period gives way (not the fps or tempo).
-            const int cycles = std::max(1, static_cast<int>(std::lround(n_out[i] * step / timing.period)));
-            n_out[i]         = std::max(2, static_cast<int>(std::lround(cycles * timing.period / step)));
-            g.grid = compose::loop_time_grid(std::max(1, static_cast<int>(std::lround(n_out[i] * step))),
-                                             n_out[i] * step / cycles);
-            out.loop_cycles = cycles;
+            const int cycles = std::max(1, static_cast<int>(std::lround(p.n_out[i] * step_ / timing.period)));
+            p.n_out[i]       = std::max(2, static_cast<int>(std::lround(cycles * timing.period / step_)));
+            g.grid = compose::loop_time_grid(std::max(1, static_cast<int>(std::lround(p.n_out[i] * step_))),
+                                             p.n_out[i] * step_ / cycles);
+            p.loop_cycles = cycles;
         } else {
             if (i > 0 || !q.start_pose.empty()) timing.lead_in = 0;  // it starts from a given pose
             if (i + 1 < n) timing.lead_out = 0;                      // it hands over to the next
             // The last segment's lead-out ends on the last whole model frame its output reaches, so
             // that at shared instants every fps reads the same signal (60 fps frame 3j is 20 fps frame j).
-            const int n_model = i + 1 < n ? std::max(1, static_cast<int>(std::lround(n_out[i] * step)))
-                                          : static_cast<int>(std::floor((n_out[i] - 1) * step + 1e-9)) + 1;
+            const int n_model = i + 1 < n ? std::max(1, static_cast<int>(std::lround(p.n_out[i] * step_)))
+                                          : static_cast<int>(std::floor((p.n_out[i] - 1) * step_ + 1e-9)) + 1;
             g.grid            = compose::plan_time_grid(n_model, timing);
         }
         g.start_frame = start;
-        start += n_out[i];
+        start += p.n_out[i];
         g.end_frame = start;
     }
-    const int n_total = start;
-
+    p.n_total = start;
     // Joins in model time and their windows, shrunk to fit between the joins beside them.
-    std::vector<double> joins, windows;
     for (size_t i = 1; i < n; ++i) {
         const int bf = q.segments[i].blend_frames >= 0 ? q.segments[i].blend_frames : q.blend_frames;
-        double W     = bf >= 0 ? bf * step : kDefaultBlendFrames;
-        W            = std::min({W, n_out[i - 1] * step, n_out[i] * step});
-        joins.push_back(out.segments[i].start_frame * step);
-        windows.push_back(W);
-        out.segments[i].blend_frames = static_cast<int>(std::lround(W / step));
+        double W     = bf >= 0 ? bf * step_ : kDefaultBlendFrames;
+        W            = std::min({W, p.n_out[i - 1] * step_, p.n_out[i] * step_});
+        p.joins.push_back(p.segments[i].start_frame * step_);
+        p.windows.push_back(W);
+        p.segments[i].blend_frames = static_cast<int>(std::lround(W / step_));
     }
+    return p;
+}
 
-    // Phase parameters, in order: each later segment from the pose its predecessor reaches at the join.
-    int n_prompts = 0;
+// Model frames [first, end) of one segment alone, raw.
+motion::FeatureFrames GeneratePipeline::decode_segment(const std::vector<float>& x,
+                                                       const compose::TimeGrid& grid, int first,
+                                                       int end) const {
+    const int n_frames = end - first;
+    std::vector<float> k(n_frames);
+    std::vector<uint8_t> per(n_frames);
+    for (int t = 0; t < n_frames; ++t) {
+        const auto p = compose::time_grid_at(grid, first + t);
+        k[t]         = p.k;
+        per[t]       = p.periodic ? 1 : 0;
+    }
+    motion::FeatureFrames f(n_frames, backend_.feature_dim());
+    f.values = backend_.decode_signal(backend_.signal(x, k, per, 1, n_frames), 1, n_frames);
+    return f;
+}
+
+// Stage 2, sample: phase parameters per segment [3, M], in order, each later segment from the pose
+// its predecessor reaches at the join.
+std::vector<std::vector<float>> GeneratePipeline::sample(const TimelinePlan& p, int& n_denoiser_calls) const {
+    const auto& q  = q_;
+    const size_t n = q.segments.size();
+    int n_prompts  = 0;
     for (const auto& s : q.segments) n_prompts += s.mix_text.empty() ? 1 : 2;
-    const int total_steps = n_prompts * (q.ddpm ? backend.diffusion_steps() : q.steps);
+    const int total_steps = n_prompts * (q.ddpm ? backend_.diffusion_steps() : q.steps);
     int done              = 0;
     GenerateRequest opts  = q;
     opts.on_step          = [&](int, int) {
         ++done;
         if (q.on_step) q.on_step(done, total_steps);
     };
-    // Model frames [first, end) of one segment alone, raw.
-    auto decode_segment = [&](const std::vector<float>& x, const compose::TimeGrid& grid, int first,
-                              int end) {
-        const int n_frames = end - first;
-        std::vector<float> k(n_frames);
-        std::vector<uint8_t> per(n_frames);
-        for (int t = 0; t < n_frames; ++t) {
-            const auto p = compose::time_grid_at(grid, first + t);
-            k[t]         = p.k;
-            per[t]       = p.periodic ? 1 : 0;
-        }
-        motion::FeatureFrames f(n_frames, D);
-        f.values = backend.decode_signal(backend.signal(x, k, per, 1, n_frames), 1, n_frames);
-        return f;
-    };
     std::vector<std::vector<float>> X(n);
     for (size_t i = 0; i < n; ++i) {
         std::vector<float> pose = i == 0 ? q.start_pose : std::vector<float>{};
         if (i > 0 && q.join_pose) {
-            const int L = static_cast<int>(std::lround(joins[i - 1] - (i >= 2 ? joins[i - 2] : 0.0))) + 1;
+            const int L = static_cast<int>(std::lround(p.joins[i - 1] - (i >= 2 ? p.joins[i - 2] : 0.0))) + 1;
             // A few frames past the join, so that the pose is not the decoder's padded edge; from
             // the first frame the pose depends on (a long segment is not decoded for one frame).
-            const int first         = std::max(0, L - 1 - backend.receptive_radius());
-            motion::FeatureFrames f = decode_segment(X[i - 1], out.segments[i - 1].grid, first, L + 8);
+            const int first         = std::max(0, L - 1 - backend_.receptive_radius());
+            motion::FeatureFrames f = decode_segment(X[i - 1], p.segments[i - 1].grid, first, L + 8);
             pose.assign(f.row(L - 1 - first), f.row(L - 1 - first) + f.dim);
         }
         if (i == 0 && !q.start_pose.empty()) {
             GenerateRequest first = opts;
             first.pose_guidance   = q.start_pose_guidance;
-            X[i]                  = sample_phase_params(q.segments[i], pose, first);
+            X[i]                  = model_.sample_phase_params(q.segments[i], pose, first);
         } else {
-            X[i] = sample_phase_params(q.segments[i], pose, opts);
+            X[i] = model_.sample_phase_params(q.segments[i], pose, opts);
         }
     }
-    out.n_denoiser_calls = done;
+    n_denoiser_calls = done;
+    return X;
+}
 
-    // One signal over the whole timeline on the decoder's lattice, then one decoder pass.
-    const int n_read = q.loop ? n_total + 1 : n_total;
-    const auto plan  = compose::plan_lattice(n_read, step, 0, q.loop ? kLoopContext : 0);
+Support GeneratePipeline::support_of(const TimelinePlan& p, size_t i,
+                                     const compose::LatticePlan& plan) const {
+    const size_t n = p.segments.size();
     const int G = plan.density, Tm = plan.n_m;
-    // Each segment's time control where its weight is not 0: from half the window before its start
-    // to half the window after its end (a timeline of many long segments stays linear in memory).
-    struct Support {
-        int m_lo = 0, m_hi = 0;  // [m_lo, m_hi) of every sub-grid
-        std::vector<float> k, w;
-        std::vector<uint8_t> per;  // [G, m_hi - m_lo]
-    };
+    Support u;
+    const double t0 = p.segments[i].start_frame * step_;
+    u.m_hi          = Tm;
+    if (n > 1) {
+        // In double and clamped before the conversion: the open ends are +-infinity.
+        const double lo = i > 0 ? p.joins[i - 1] - p.windows[i - 1] / 2 - plan.m_first - 1 : 0.0;
+        const double hi =
+            i + 1 < n ? p.joins[i] + p.windows[i] / 2 - plan.m_first + 1 : static_cast<double>(Tm);
+        u.m_lo = static_cast<int>(std::clamp(std::floor(lo), 0.0, static_cast<double>(Tm)));
+        u.m_hi =
+            static_cast<int>(std::clamp(std::ceil(hi), static_cast<double>(u.m_lo), static_cast<double>(Tm)));
+    }
+    const int len = u.m_hi - u.m_lo;
+    u.k.resize(static_cast<size_t>(G) * len);
+    u.w.assign(u.k.size(), 1.f);
+    u.per.resize(u.k.size());
+    for (int g = 0; g < G; ++g)
+        for (int m = 0; m < len; ++m) {
+            const double t   = plan.time_of(g, u.m_lo + m);
+            const auto at    = compose::time_grid_at(p.segments[i].grid, t - t0);
+            const size_t idx = static_cast<size_t>(g) * len + m;
+            u.k[idx]         = at.k;
+            u.per[idx]       = at.periodic ? 1 : 0;
+            if (n > 1) u.w[idx] = static_cast<float>(compose::segment_weights(t, p.joins, p.windows)[i]);
+        }
+    return u;
+}
+
+// Rows where a segment alone plays whole cycles of a whole number of frames repeat
+// (compose/repeat_plan.h): on every sub-grid, periodic and at weight 1.
+void add_repeat_runs(const Support& u, int G, double period, std::vector<compose::RepeatRun>& runs) {
+    if (period < 1 || period != std::floor(period)) return;
+    const int len = u.m_hi - u.m_lo;
+    int begin     = -1;
+    for (int m = 0; m <= len; ++m) {
+        bool alone = m < len;
+        for (int g = 0; alone && g < G; ++g) {
+            const size_t idx = static_cast<size_t>(g) * len + m;
+            alone            = u.per[idx] && u.w[idx] == 1.f;
+        }
+        if (alone && begin < 0) begin = m;
+        if (!alone && begin >= 0) {
+            runs.push_back({u.m_lo + begin, u.m_lo + m, static_cast<int>(period)});
+            begin = -1;
+        }
+    }
+}
+
+LatticeSignal GeneratePipeline::signal(const TimelinePlan& p,
+                                       const std::vector<std::vector<float>>& X) const {
+    const size_t n = p.segments.size();
+    const int C    = backend_.signal_channels();
+    LatticeSignal out;
+    out.n_read  = q_.loop ? p.n_total + 1 : p.n_total;
+    out.lattice = compose::plan_lattice(out.n_read, step_, 0, q_.loop ? kLoopContext : 0);
+    const int G = out.lattice.density, Tm = out.lattice.n_m;
     std::vector<Support> support(n);
     std::vector<compose::RepeatRun> runs;
     for (size_t i = 0; i < n; ++i) {
-        Support& u      = support[i];
-        const double t0 = out.segments[i].start_frame * step;
-        u.m_hi          = Tm;
-        if (n > 1) {
-            // In double and clamped before the conversion: the open ends are +-infinity.
-            const double lo = i > 0 ? joins[i - 1] - windows[i - 1] / 2 - plan.m_first - 1 : 0.0;
-            const double hi =
-                i + 1 < n ? joins[i] + windows[i] / 2 - plan.m_first + 1 : static_cast<double>(Tm);
-            u.m_lo = static_cast<int>(std::clamp(std::floor(lo), 0.0, static_cast<double>(Tm)));
-            u.m_hi = static_cast<int>(
-                std::clamp(std::ceil(hi), static_cast<double>(u.m_lo), static_cast<double>(Tm)));
-        }
-        const int len = u.m_hi - u.m_lo;
-        u.k.resize(static_cast<size_t>(G) * len);
-        u.w.assign(u.k.size(), 1.f);
-        u.per.resize(u.k.size());
-        for (int g = 0; g < G; ++g)
-            for (int m = 0; m < len; ++m) {
-                const double t   = plan.time_of(g, u.m_lo + m);
-                const auto p     = compose::time_grid_at(out.segments[i].grid, t - t0);
-                const size_t idx = static_cast<size_t>(g) * len + m;
-                u.k[idx]         = p.k;
-                u.per[idx]       = p.periodic ? 1 : 0;
-                if (n > 1) u.w[idx] = static_cast<float>(compose::segment_weights(t, joins, windows)[i]);
-            }
-        // Rows where this segment alone plays whole cycles of a whole number of frames repeat
-        // (compose/repeat_plan.h): on every sub-grid, periodic and at weight 1.
-        const double P = out.segments[i].grid.period;
-        if (q.decode_every_row || P < 1 || P != std::floor(P)) continue;
-        int begin = -1;
-        for (int m = 0; m <= len; ++m) {
-            bool alone = m < len;
-            for (int g = 0; alone && g < G; ++g) {
-                const size_t idx = static_cast<size_t>(g) * len + m;
-                alone            = u.per[idx] && u.w[idx] == 1.f;
-            }
-            if (alone && begin < 0) begin = m;
-            if (!alone && begin >= 0) {
-                runs.push_back({u.m_lo + begin, u.m_lo + m, static_cast<int>(P)});
-                begin = -1;
-            }
-        }
+        support[i] = support_of(p, i, out.lattice);
+        if (!q_.decode_every_row) add_repeat_runs(support[i], G, p.segments[i].grid.period, runs);
     }
-    const compose::RepeatPlan repeats = compose::plan_repeats(Tm, runs, backend.receptive_radius());
-    const int Tc                      = static_cast<int>(repeats.decoded.size());
-    // The signal on the decoded rows only, [G, Tc, C].
-    std::vector<float> S;
+    out.repeats           = compose::plan_repeats(Tm, runs, backend_.receptive_radius());
+    const int Tc          = static_cast<int>(out.repeats.decoded.size());
+    std::vector<float>& S = out.values;
     for (size_t i = 0; i < n; ++i) {
         const Support& u = support[i];
         const int len    = u.m_hi - u.m_lo;
-        const auto first = std::lower_bound(repeats.decoded.begin(), repeats.decoded.end(), u.m_lo);
-        const auto last  = std::lower_bound(first, repeats.decoded.end(), u.m_hi);
-        const int c0 = static_cast<int>(first - repeats.decoded.begin()), lc = static_cast<int>(last - first);
+        const auto first = std::lower_bound(out.repeats.decoded.begin(), out.repeats.decoded.end(), u.m_lo);
+        const auto last  = std::lower_bound(first, out.repeats.decoded.end(), u.m_hi);
+        const int c0     = static_cast<int>(first - out.repeats.decoded.begin()),
+                  lc     = static_cast<int>(last - first);
         if (lc == 0) continue;
         std::vector<float> k(static_cast<size_t>(G) * lc), w(k.size());
         std::vector<uint8_t> per(k.size());
         for (int g = 0; g < G; ++g)
             for (int c = 0; c < lc; ++c) {
-                const size_t from = static_cast<size_t>(g) * len + (repeats.decoded[c0 + c] - u.m_lo);
+                const size_t from = static_cast<size_t>(g) * len + (out.repeats.decoded[c0 + c] - u.m_lo);
                 const size_t to   = static_cast<size_t>(g) * lc + c;
                 k[to]             = u.k[from];
                 per[to]           = u.per[from];
                 w[to]             = u.w[from];
             }
-        std::vector<float> Si = backend.signal(X[i], k, per, G, lc);  // [G, lc, C]
+        std::vector<float> Si = backend_.signal(X[i], k, per, G, lc);  // [G, lc, C]
         if (n == 1) {
             S = std::move(Si);
-        } else {
-            if (S.empty()) S.assign(static_cast<size_t>(G) * Tc * C, 0.f);
-            for (int g = 0; g < G; ++g)
-                for (int c = 0; c < lc; ++c) {
-                    const float wt   = w[static_cast<size_t>(g) * lc + c];
-                    const float* src = &Si[(static_cast<size_t>(g) * lc + c) * C];
-                    float* dst       = &S[(static_cast<size_t>(g) * Tc + c0 + c) * C];
-                    for (int j = 0; j < C; ++j) dst[j] += wt * src[j];
-                }
+            continue;
         }
+        if (S.empty()) S.assign(static_cast<size_t>(G) * Tc * C, 0.f);
+        for (int g = 0; g < G; ++g)
+            for (int c = 0; c < lc; ++c) {
+                const float wt   = w[static_cast<size_t>(g) * lc + c];
+                const float* src = &Si[(static_cast<size_t>(g) * lc + c) * C];
+                float* dst       = &S[(static_cast<size_t>(g) * Tc + c0 + c) * C];
+                for (int j = 0; j < C; ++j) dst[j] += wt * src[j];
+            }
     }
-    const std::vector<float> raw = backend.decode_signal(S, G, Tc);  // [G, Tc, D]
-    motion::FeatureFrames f(n_read, D);
+    return out;
+}
+
+// Stage 4, decode: one decoder pass over the lattice, the output frames read off it, increments
+// per output frame, a loop's root made periodic.
+motion::FeatureFrames GeneratePipeline::decode(const LatticeSignal& s) const {
+    const int D = backend_.feature_dim(), G = s.lattice.density;
+    const int Tc                 = static_cast<int>(s.repeats.decoded.size());
+    const std::vector<float> raw = backend_.decode_signal(s.values, G, Tc);  // [G, Tc, D]
+    motion::FeatureFrames f(s.n_read, D);
     const float* base = raw.data();
-    for (int j = 0; j < n_read; ++j) {
-        const auto& r  = plan.reads[j];
-        const float* a = base + (static_cast<size_t>(r.g0) * Tc + repeats.source[r.m0]) * D;
-        const float* b = base + (static_cast<size_t>(r.g1) * Tc + repeats.source[r.m1]) * D;
+    for (int j = 0; j < s.n_read; ++j) {
+        const auto& r  = s.lattice.reads[j];
+        const float* a = base + (static_cast<size_t>(r.g0) * Tc + s.repeats.source[r.m0]) * D;
+        const float* b = base + (static_cast<size_t>(r.g1) * Tc + s.repeats.source[r.m1]) * D;
         float* dst     = f.row(j);
         for (int c = 0; c < D; ++c) dst[c] = r.w1 == 0.f ? a[c] : a[c] + r.w1 * (b[c] - a[c]);
     }
-    compose::scale_frame_increments(f, step);
-    if (q.loop) compose::fix_loop_root(f, n_total, q.in_place);
+    compose::scale_frame_increments(f, step_);
+    if (q_.loop) compose::fix_loop_root(f, s.n_read - 1, q_.in_place);
+    return f;
+}
+
+RecoveredMotion GeneratePipeline::recover(motion::FeatureFrames f, int n_total) const {
     const auto& sk =
         f.dim == motion::kit_skeleton().feature_dim() ? motion::kit_skeleton() : motion::t2m_skeleton();
-    motion::JointPositions joints = motion::recover_from_ric(f, sk.n_joints());
-    if (q.loop) {
-        out.loop_next = motion::JointPositions(1, joints.n_joints);
-        for (int j = 0; j < joints.n_joints; ++j) out.loop_next.set(0, j, joints.at(n_total, j));
-        joints.n_frames = n_total;
-        joints.xyz.resize(static_cast<size_t>(n_total) * joints.n_joints * 3);
+    RecoveredMotion out;
+    out.joints = motion::recover_from_ric(f, sk.n_joints());
+    if (q_.loop) {
+        const int J = out.joints.n_joints, D = f.dim;
+        out.loop_next = motion::JointPositions(1, J);
+        for (int j = 0; j < J; ++j) out.loop_next.set(0, j, out.joints.at(n_total, j));
+        out.next_features = motion::FeatureFrames(1, D);
+        std::copy(f.row(n_total), f.row(n_total) + D, out.next_features.row(0));
+        out.joints.n_frames = n_total;
+        out.joints.xyz.resize(static_cast<size_t>(n_total) * J * 3);
         f.n_frames = n_total;
         f.values.resize(static_cast<size_t>(n_total) * D);
     }
     out.features = std::move(f);
-    out.joints   = std::move(joints);
     return out;
+}
+
+}  // namespace
+
+GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
+    validate_request(q, feature_dim());
+    const GenerationBackend& backend = *impl_->backend;
+    backend.set_threads(q.threads > 0 ? q.threads : runtime_threads());
+    const GeneratePipeline pipeline(*this, backend, q);
+
+    TimelinePlan plan = pipeline.plan();
+    GeneratedMotion out;
+    const std::vector<std::vector<float>> X = pipeline.sample(plan, out.n_denoiser_calls);
+    const LatticeSignal signal              = pipeline.signal(plan, X);
+    RecoveredMotion motion                  = pipeline.recover(pipeline.decode(signal), plan.n_total);
+
+    out.fps         = q.fps;
+    out.segments    = std::move(plan.segments);
+    out.loop_cycles = plan.loop_cycles;
+    out.features    = std::move(motion.features);
+    out.joints      = std::move(motion.joints);
+    out.loop_next   = std::move(motion.loop_next);
+    if (q.cleanup) clean_generated_motion(out, q, &motion.next_features);
+    return out;
+}
+
+void clean_generated_motion(GeneratedMotion& m, const GenerateRequest& q,
+                            const motion::FeatureFrames* next_features) {
+    if (m.features.dim != motion::t2m_skeleton().feature_dim() || m.joints.n_frames == 0) return;
+    m.raw_joints = m.joints;
+    rig::CleanedMotion c;
+    if (q.loop && next_features && m.loop_next.n_frames == 1 && m.joints.n_frames >= 2) {
+        motion::JointPositions raw(m.joints.n_frames + 1, m.joints.n_joints);
+        std::copy(m.joints.xyz.begin(), m.joints.xyz.end(), raw.xyz.begin());
+        std::copy(m.loop_next.xyz.begin(), m.loop_next.xyz.end(), raw.xyz.end() - m.joints.n_joints * 3);
+        motion::FeatureFrames f(m.features.n_frames + 1, m.features.dim);
+        std::copy(m.features.values.begin(), m.features.values.end(), f.values.begin());
+        std::copy(next_features->values.begin(), next_features->values.end(), f.values.end() - f.dim);
+        c           = rig::clean_loop(raw, f, m.fps, q.in_place);
+        m.loop_next = std::move(c.loop_next);
+    } else {
+        c = rig::clean_motion(m.joints, m.features, m.fps);
+    }
+    m.joints   = std::move(c.joints);
+    m.contacts = std::move(c.contacts.on);
 }
 
 }  // namespace phasefusion::model

@@ -93,6 +93,9 @@ struct GenerateRequest {
     // Decode every lattice row instead of one cycle of each periodic stretch (compose/repeat_plan.h):
     // the reference the repetition is tested and measured against.
     bool decode_every_row = false;
+    // The clean-up stage (rig/motion_cleanup.h): one rigid skeleton, foot contacts, feet pinned
+    // while they touch. Off: the joints as the features recover them (the bytes of earlier builds).
+    bool cleanup = true;
     std::function<void(int done, int total)> on_step;
 
     static GenerateRequest single(std::string text, int n_frames, uint64_t seed = 0);
@@ -108,7 +111,11 @@ struct GeneratedSegment {
 
 struct GeneratedMotion {
     motion::FeatureFrames features;  // [T, D] raw, increments per output frame
-    motion::JointPositions joints;   // [T, 22, 3] metres, Y up
+    motion::JointPositions joints;   // [T, 22, 3] metres, Y up; cleaned unless the request said not
+    // With the clean-up: the joints as the features recover them (bones stretch) and the foot
+    // contacts [T, 4] as locked (left ankle, left toe, right ankle, right toe; 0 or 1).
+    motion::JointPositions raw_joints;
+    std::vector<uint8_t> contacts;
     std::vector<GeneratedSegment> segments;
     double fps = 20;
     // A loop: its cycles and the first frame of the next cycle [1, 22, 3] (the seam's other side).
@@ -116,6 +123,13 @@ struct GeneratedMotion {
     motion::JointPositions loop_next;
     int n_denoiser_calls = 0;
 };
+
+// The clean-up stage on motion the pipeline made (generate calls it unless request.cleanup is off;
+// continue_motion after it places the motion): joints onto one rigid skeleton with planted feet,
+// raw_joints and contacts filled. A loop needs `next_features`, the feature frame after its last
+// (its joints are motion.loop_next). Only for 22-joint motion; others are left as they are.
+void clean_generated_motion(GeneratedMotion& motion, const GenerateRequest& request,
+                            const motion::FeatureFrames* next_features = nullptr);
 
 class TextToMotion {
   public:

@@ -7,6 +7,7 @@ add_library(pf_motion STATIC
     hml_recover.cpp
     hml_skeleton.cpp
     quaternion.cpp
+    rigid_fit.cpp
     resample.cpp
     skeleton_hierarchy.cpp)
 target_link_libraries(pf_motion PUBLIC pf_core)

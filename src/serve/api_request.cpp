@@ -110,6 +110,7 @@ GenerateCall parse_generate_call(const std::string& body, const ServeLimits& lim
     s.blend_frames = tl.blend_frames.value_or(-1);
     s.loop         = tl.loop;
     s.in_place     = tl.in_place;
+    s.cleanup      = tl.cleanup;
     PF_EXPECT_INPUT(s.fps >= limits.min_fps && s.fps <= limits.max_fps, (Where{"", 0, "fps"}),
                     "must be in [{}, {}], got {}", limits.min_fps, limits.max_fps, s.fps);
     double total = 0;

@@ -6,6 +6,9 @@ target_sources(test_cli PRIVATE cli_tokenize_test.cpp)
 target_sources(test_cli PRIVATE cli_metrics_test.cpp)
 # The torch-free front end and its hand-over to phasefusion-torch (issue 19).
 target_sources(test_cli PRIVATE cli_front_end_test.cpp)
+# The clean-up stage with the bundled model and its --no-cleanup reference (issue 29).
+target_sources(test_cli PRIVATE cleanup_test.cpp)
+target_compile_definitions(test_cli PRIVATE PF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_cli PRIVATE PF_PHASEFUSION_EXE="$<TARGET_FILE:phasefusion>")
 target_link_libraries(test_cli PRIVATE pf_io)
 if(PF_WITH_TORCH)
@@ -18,7 +21,6 @@ endif()
 # encode-text runs on the tiny CLIP archive that tests/fixtures/make_clip_fixture.py builds.
 if(PF_WITH_TORCH)
     target_sources(test_cli PRIVATE cli_encode_text_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/text_torch/clip_fixture.cpp)
-    target_compile_definitions(test_cli PRIVATE PF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 # train-diffusion kill/resume and sample, on a tiny PAE trained in the test.
 if(PF_WITH_TORCH)

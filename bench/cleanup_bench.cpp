@@ -1,0 +1,166 @@
+// The clean-up stage (rig/motion_cleanup.h) on the bundled model, raw against cleaned, one JSON
+// object: per prompt and seed (10 s at 20 fps, default settings) the horizontal speed of a foot
+// joint while the features say it touches, GMD's foot skating ratio, the spread of bone lengths
+// over the clip, the median height of the lowest foot joint; the wrap of an in-place loop; and the
+// clean-up's time per 200 frames. Torch-free.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "bench_args.h"
+#include "eval/motion_smoothness.h"
+#include "model/model_file.h"
+#include "model/text_to_motion.h"
+#include "motion/hml_skeleton.h"
+#include "rig/foot_contacts.h"
+#include "timing.h"
+
+using namespace phasefusion;
+using nlohmann::json;
+
+namespace {
+
+constexpr int kFootJoints[4] = {7, 10, 8, 11};  // the contact channels' joints
+
+// Mean horizontal speed (m/s) of the contact joints over the frame pairs where the channel is on in
+// both frames.
+double contact_foot_speed(const motion::JointPositions& p, const rig::FootContacts& c, double fps) {
+    double sum = 0;
+    int n      = 0;
+    for (int t = 1; t < p.n_frames; ++t)
+        for (int ch = 0; ch < 4; ++ch) {
+            if (!c.at(t, ch) || !c.at(t - 1, ch)) continue;
+            const motion::Vec3 d = p.at(t, kFootJoints[ch]) - p.at(t - 1, kFootJoints[ch]);
+            sum += std::hypot(d.x, d.z) * fps;
+            ++n;
+        }
+    return n ? sum / n : 0;
+}
+
+// The largest max - min over the clip of any bone's length, metres.
+double bone_spread(const motion::JointPositions& p) {
+    const auto& sk = motion::t2m_skeleton();
+    double worst   = 0;
+    for (int j = 1; j < p.n_joints; ++j) {
+        double lo = 1e9, hi = 0;
+        for (int t = 0; t < p.n_frames; ++t) {
+            const double l = motion::norm(p.at(t, j) - p.at(t, sk.parents[j]));
+            lo = std::min(lo, l), hi = std::max(hi, l);
+        }
+        worst = std::max(worst, hi - lo);
+    }
+    return worst;
+}
+
+double median_lowest_foot(const motion::JointPositions& p) {
+    std::vector<double> low;
+    for (int t = 0; t < p.n_frames; ++t) {
+        double y = 1e9;
+        for (int j : kFootJoints) y = std::min(y, p.at(t, j).y);
+        low.push_back(y);
+    }
+    std::nth_element(low.begin(), low.begin() + low.size() / 2, low.end());
+    return low[low.size() / 2];
+}
+
+double min_height(const motion::JointPositions& p) {
+    double y = 1e9;
+    for (int t = 0; t < p.n_frames; ++t)
+        for (int j : kFootJoints) y = std::min(y, p.at(t, j).y);
+    return y;
+}
+
+json measure(const motion::JointPositions& p, const rig::FootContacts& said, const rig::FootContacts& locked,
+             double fps) {
+    return {{"contact_foot_speed_mps", contact_foot_speed(p, said, fps)},
+            {"contact_foot_speed_locked_contacts_mps", contact_foot_speed(p, locked, fps)},
+            {"skating_ratio", eval::foot_skating_ratio(p, {10, 11}, 0.05, 0.5 / fps, 5)},
+            {"bone_length_spread_mm", 1000 * bone_spread(p)},
+            {"lowest_foot_median_m", median_lowest_foot(p)},
+            {"lowest_foot_min_m", min_height(p)}};
+}
+
+// The loop's wrap: mean joint step from the last frame to the next cycle's first, over the median
+// step of the loop itself.
+double wrap_ratio(const motion::JointPositions& p, const motion::JointPositions& next) {
+    motion::JointPositions with(p.n_frames + 1, p.n_joints);
+    std::copy(p.xyz.begin(), p.xyz.end(), with.xyz.begin());
+    std::copy(next.xyz.begin(), next.xyz.end(), with.xyz.end() - p.n_joints * 3);
+    return eval::join_step(with, p.n_frames) / eval::median_frame_step(p);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const auto args = bench::parse_bench_args(
+        argc, argv,
+        "bench_cleanup [--threads N] [--quick]: raw vs cleaned motion of the bundled model, one JSON object\n"
+        "  --quick  one seed per prompt and fewer timing repetitions\n",
+        true);
+    const auto gen                         = model::TextToMotion::load(model::default_model_path());
+    const std::vector<std::string> prompts = {"a person walks forward", "a tired person trudges forward",
+                                              "a man strolls ahead slowly", "a person runs"};
+    const std::vector<uint64_t> seeds =
+        args.quick ? std::vector<uint64_t>{1} : std::vector<uint64_t>{1, 2, 3};
+    json out;
+    out["machine"] = "see docs/cleanup.md";
+    json cases     = json::array();
+    auto run       = [&](const std::string& text, uint64_t seed, bool loop, bool in_place) {
+        model::GenerateRequest q = model::GenerateRequest::single(text, 200, seed);
+        q.loop = loop, q.in_place = in_place, q.threads = args.threads;
+        return gen.generate(q);
+    };
+    for (const auto& text : prompts)
+        for (uint64_t seed : seeds) {
+            const model::GeneratedMotion m = run(text, seed, false, false);
+            const rig::FootContacts said   = rig::contacts_from_features(m.features);
+            const rig::FootContacts locked{m.joints.n_frames, m.contacts};
+            cases.push_back({{"text", text},
+                             {"seed", seed},
+                             {"raw", measure(m.raw_joints, said, locked, m.fps)},
+                             {"cleaned", measure(m.joints, said, locked, m.fps)}});
+        }
+    out["cases"] = cases;
+    {
+        const model::GeneratedMotion m           = run("someone sprints forward", 7, false, false);
+        out["sprint_seed7_lowest_foot_median_m"] = {{"raw", median_lowest_foot(m.raw_joints)},
+                                                    {"cleaned", median_lowest_foot(m.joints)}};
+    }
+    {
+        json loops = json::array();
+        for (uint64_t seed : seeds) {
+            model::GenerateRequest q = model::GenerateRequest::single("a person runs", 200, seed);
+            q.loop = q.in_place              = true;
+            q.threads                        = args.threads;
+            q.cleanup                        = false;
+            const model::GeneratedMotion raw = gen.generate(q);
+            q.cleanup                        = true;
+            const model::GeneratedMotion m   = gen.generate(q);
+            loops.push_back({{"seed", seed},
+                             {"frames", m.joints.n_frames},
+                             {"raw", wrap_ratio(raw.joints, raw.loop_next)},
+                             {"cleaned", wrap_ratio(m.joints, m.loop_next)}});
+        }
+        out["loop_wrap_in_place_run"] = loops;
+    }
+    {
+        // The stage alone on a 200-frame walk: what generate adds.
+        model::GenerateRequest q         = model::GenerateRequest::single("a person walks forward", 200, 1);
+        q.cleanup                        = false;
+        q.threads                        = args.threads;
+        const model::GeneratedMotion raw = gen.generate(q);
+        const auto t                     = bench::time_it(
+            [&] {
+                model::GeneratedMotion m = raw;
+                model::clean_generated_motion(m, q);
+            },
+            args.quick ? 20 : 200);
+        out["cleanup_ms_per_200_frames"] = {
+            {"median", t.median_ms}, {"p90", t.p90_ms}, {"min", t.min_ms}, {"n", t.n}};
+    }
+    std::printf("%s\n", out.dump(1).c_str());
+    return 0;
+}

@@ -1,0 +1,341 @@
+#include "rig/foot_locking.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "rig/two_bone_ik.h"
+
+namespace phasefusion::rig {
+namespace {
+using motion::JointPositions;
+using motion::Vec3;
+
+// SMPL-22 joints of one leg, and its two contact channels.
+struct Leg {
+    int hip, knee, ankle, toe;
+    int ankle_channel, toe_channel;
+};
+constexpr Leg kLegs[2] = {{1, 4, 7, 10, kLeftAnkle, kLeftToe}, {2, 5, 8, 11, kRightAnkle, kRightToe}};
+
+// One joint of a foot pinned at one point over frames [first, end).
+struct Pin {
+    int first = 0, end = 0;
+    bool toe = false;  // the toe is pinned, else the ankle
+    Vec3 at;
+};
+
+double smoothstep(double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return x * x * (3 - 2 * x);
+}
+
+int frames_of(double seconds, double fps) {
+    return std::max(1, static_cast<int>(std::lround(seconds * fps)));
+}
+
+// Stage 1: the floor under each frame. Samples where a contact joint touches (its height over its
+// real contact height), weighted by a Gaussian in time; frames far from every sample take the
+// overall median. Twice: the second pass leaves out the samples more than `contact_tolerance` from
+// the first pass's floor (a channel that rises while the heel is still in the air).
+struct FloorSample {
+    int t;
+    double d;
+};
+
+std::vector<double> smooth_floor(const std::vector<FloorSample>& samples, int T, double sigma) {
+    std::vector<double> floor(T, 0.0);
+    if (samples.empty()) return floor;  // never touches: nothing says where the floor is
+    std::vector<double> all;
+    for (const auto& s : samples) all.push_back(s.d);
+    std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+    const double median = all[all.size() / 2];
+    const int radius    = static_cast<int>(std::ceil(4 * sigma));
+    std::vector<double> kernel(radius + 1);
+    for (int k = 0; k <= radius; ++k) kernel[k] = std::exp(-0.5 * (k / sigma) * (k / sigma));
+    std::vector<double> sum(T, 0.0), count(T, 0.0);
+    for (const auto& s : samples) sum[s.t] += s.d, count[s.t] += 1;
+    for (int t = 0; t < T; ++t) {
+        double a = 0, w = 0;
+        for (int u = std::max(0, t - radius); u <= std::min(T - 1, t + radius); ++u) {
+            if (count[u] == 0) continue;
+            const double k = kernel[std::abs(u - t)];
+            a += k * sum[u], w += k * count[u];
+        }
+        floor[t] = w > 1e-6 ? a / w : median;
+    }
+    return floor;
+}
+
+std::vector<double> floor_heights(const JointPositions& P, const FootContacts& c, double fps,
+                                  const FootLocking& o) {
+    const int T = P.n_frames;
+    std::vector<FloorSample> samples;
+    for (int t = 0; t < T; ++t)
+        for (const Leg& leg : kLegs) {
+            if (c.at(t, leg.toe_channel)) samples.push_back({t, P.at(t, leg.toe).y - o.toe_contact_height});
+            if (c.at(t, leg.ankle_channel))
+                samples.push_back({t, P.at(t, leg.ankle).y - o.ankle_contact_height});
+        }
+    const double sigma              = std::max(1.0, o.floor_sigma_s * fps);
+    const std::vector<double> first = smooth_floor(samples, T, sigma);
+    std::vector<FloorSample> kept;
+    for (const auto& s : samples)
+        if (std::abs(s.d - first[s.t]) <= o.contact_tolerance) kept.push_back(s);
+    return kept.empty() ? first : smooth_floor(kept, T, sigma);
+}
+
+// Stage 1b: a channel that says "down" while its joint is well above where it touches the floor is
+// not believed (the channel rises a frame or two before the heel lands): pinning it there would
+// pull the swinging foot down early.
+FootContacts plausible_contacts(const JointPositions& R, const FootContacts& c, const FootLocking& o) {
+    FootContacts out = c;
+    for (int t = 0; t < R.n_frames; ++t)
+        for (const Leg& leg : kLegs) {
+            if (c.at(t, leg.ankle_channel) &&
+                R.at(t, leg.ankle).y > o.ankle_contact_height + o.contact_tolerance)
+                out.set(t, leg.ankle_channel, false);
+            if (c.at(t, leg.toe_channel) && R.at(t, leg.toe).y > o.toe_contact_height + o.contact_tolerance)
+                out.set(t, leg.toe_channel, false);
+        }
+    return out;
+}
+
+// Stage 2: the pins of one foot, contact by contact. Each joint is pinned while its own channel
+// says it touches. The first pin of a contact sits at the joint's mean position over its frames, at
+// the real contact height; a pin that starts while the foot's other joint is pinned is placed one
+// foot length from that pin, along the foot's heading at that frame, so that ankle and toe pinned
+// together hold the foot flat and never pull it apart.
+struct FootPins {
+    std::vector<Pin> ankle, toe;
+};
+
+Vec3 horizontal_direction(const Vec3& v) {
+    const double h = std::hypot(v.x, v.z);
+    return h > 1e-12 ? Vec3{v.x / h, 0, v.z / h} : Vec3{0, 0, 1};
+}
+
+// A point at height `y` one foot length `len` from `from` (at its own height) along `heading`.
+Vec3 foot_length_away(const Vec3& from, const Vec3& heading, double y, double len) {
+    const double dy = y - from.y, across = std::sqrt(std::max(0.0, len * len - dy * dy));
+    return {from.x + heading.x * across, y, from.z + heading.z * across};
+}
+
+FootPins plan_pins(const JointPositions& P, double len, const FootContacts& c, const Leg& leg,
+                   const FootLocking& o) {
+    FootPins pins;
+    const int T              = P.n_frames;
+    const int ch[2]          = {leg.ankle_channel, leg.toe_channel};
+    const int joint[2]       = {leg.ankle, leg.toe};
+    const double height[2]   = {o.ankle_contact_height, o.toe_contact_height};
+    std::vector<Pin>* out[2] = {&pins.ankle, &pins.toe};
+    int open[2]              = {-1, -1};  // index of the joint's pin in progress
+    for (int t = 0; t <= T; ++t) {
+        for (int k = 0; k < 2; ++k) {
+            const bool on = t < T && c.at(t, ch[k]);
+            if (!on && open[k] >= 0) {
+                (*out[k])[open[k]].end = t;
+                open[k]                = -1;
+            }
+        }
+        if (t == T) break;
+        for (int k = 0; k < 2; ++k) {
+            if (!c.at(t, ch[k]) || open[k] >= 0) continue;
+            Pin pin;
+            pin.first = pin.end = t;
+            pin.toe             = k == 1;
+            const int other     = 1 - k;
+            if (open[other] >= 0) {
+                const Vec3 from    = (*out[other])[open[other]].at;
+                const Vec3 heading = horizontal_direction(P.at(t, joint[k]) - P.at(t, joint[other]));
+                pin.at             = foot_length_away(from, heading * (k == 1 ? 1.0 : -1.0), height[k], len);
+            } else {
+                Vec3 mean;
+                int n = 0;
+                for (int u = t; u < T && c.at(u, ch[k]); ++u) mean += P.at(u, joint[k]), ++n;
+                mean   = mean * (1.0 / n);
+                pin.at = {mean.x, height[k], mean.z};
+            }
+            out[k]->push_back(pin);
+            open[k] = static_cast<int>(out[k]->size()) - 1;
+        }
+    }
+    return pins;
+}
+
+// Stage 3: the displacement of one joint per frame: onto its pins, eased between them. With
+// lock_horizontal off, heights only.
+std::vector<Vec3> joint_displacement(const JointPositions& P, const std::vector<Pin>& pins, int joint,
+                                     int blend, const FootLocking& o) {
+    const int T = P.n_frames;
+    std::vector<Vec3> D(T);
+    std::vector<uint8_t> pinned(T, 0);
+    for (const Pin& pin : pins)
+        for (int t = pin.first; t < pin.end; ++t) {
+            D[t] = pin.at - P.at(t, joint);
+            if (!o.lock_horizontal) D[t].x = D[t].z = 0;
+            pinned[t] = 1;
+        }
+    // The free stretches between pins: from the displacement at one end to the other's.
+    for (int t = 0; t < T;) {
+        if (pinned[t]) {
+            ++t;
+            continue;
+        }
+        int e = t;
+        while (e < T && !pinned[e]) ++e;
+        const bool before = t > 0, after = e < T;
+        const Vec3 d0 = before ? D[t - 1] : Vec3{}, d1 = after ? D[e] : Vec3{};
+        const int gap = e - t;
+        for (int u = t; u < e; ++u) {
+            if (before && after && gap <= 2 * blend) {
+                const double w = smoothstep(static_cast<double>(u - t + 1) / (gap + 1));
+                D[u]           = d0 * (1 - w) + d1 * w;
+            } else {
+                Vec3 d;
+                if (before) d += d0 * (1 - smoothstep(static_cast<double>(u - t + 1) / (blend + 1)));
+                if (after) d += d1 * (1 - smoothstep(static_cast<double>(e - u) / (blend + 1)));
+                D[u] = d;
+            }
+        }
+        t = e;
+    }
+    return D;
+}
+
+struct FootTargets {
+    std::vector<Vec3> ankle, toe;  // [T]
+};
+
+std::vector<uint8_t> pinned_frames(const std::vector<Pin>& pins, int T) {
+    std::vector<uint8_t> on(T, 0);
+    for (const Pin& p : pins) std::fill(on.begin() + p.first, on.begin() + p.end, uint8_t(1));
+    return on;
+}
+
+// Where the ankle and toe go: each displaced onto its pins, the pair then one foot length apart
+// (the pinned joint stays, the other turns about it), the ankle lifted above its floor and the toe
+// pitched up to its floor.
+FootTargets foot_targets(const JointPositions& P, double len, const FootPins& pins, const Leg& leg, int blend,
+                         const FootLocking& o) {
+    const int T       = P.n_frames;
+    const auto Da     = joint_displacement(P, pins.ankle, leg.ankle, blend, o);
+    const auto Dt     = joint_displacement(P, pins.toe, leg.toe, blend, o);
+    const auto toe_on = pinned_frames(pins.toe, T), ankle_on = pinned_frames(pins.ankle, T);
+    FootTargets f{std::vector<Vec3>(T), std::vector<Vec3>(T)};
+    for (int t = 0; t < T; ++t) {
+        Vec3 ankle = P.at(t, leg.ankle) + Da[t], toe = P.at(t, leg.toe) + Dt[t];
+        if (toe_on[t] && !ankle_on[t]) {
+            ankle = toe + motion::normalize(ankle - toe) * len;  // the heel rolls over the toe
+        } else {
+            toe = ankle + motion::normalize(toe - ankle) * len;
+        }
+        if (ankle.y < o.ankle_floor) {
+            const double lift = o.ankle_floor - ankle.y;
+            ankle.y += lift, toe.y += lift;
+        }
+        if (toe.y < o.toe_floor)
+            toe = foot_length_away(ankle, horizontal_direction(toe - ankle), o.toe_floor, len);
+        f.ankle[t] = ankle, f.toe[t] = toe;
+    }
+    return f;
+}
+
+// Stage 4a: how far the body must come down at each frame for every leg to reach its ankle target,
+// then widened and smoothed over the blend window so that it eases in (never less than needed at
+// the frame that needs it, up to the smoothing's spread).
+std::vector<double> pelvis_drop(const JointPositions& P, const FootTargets (&targets)[2], int blend,
+                                const FootLocking& o) {
+    const int T = P.n_frames;
+    std::vector<double> need(T, 0.0);
+    for (int f = 0; f < 2; ++f) {
+        const Leg& leg     = kLegs[f];
+        const double reach = o.max_reach * (motion::norm(P.at(0, leg.knee) - P.at(0, leg.hip)) +
+                                            motion::norm(P.at(0, leg.ankle) - P.at(0, leg.knee)));
+        for (int t = 0; t < T; ++t) {
+            const Vec3 hip = P.at(t, leg.hip), a = targets[f].ankle[t];
+            const double across = std::hypot(a.x - hip.x, a.z - hip.z);
+            if (across >= reach) continue;  // no drop helps: the leg goes as far as it can
+            const double down = hip.y - a.y, can = std::sqrt(reach * reach - across * across);
+            if (down > can) need[t] = std::max(need[t], down - can);
+        }
+    }
+    // Dilate by the window, then a triangular smoothing of the same width.
+    std::vector<double> wide(T, 0.0), out(T, 0.0);
+    for (int t = 0; t < T; ++t)
+        for (int u = std::max(0, t - blend); u <= std::min(T - 1, t + blend); ++u)
+            wide[t] = std::max(wide[t], need[u]);
+    for (int t = 0; t < T; ++t) {
+        double s = 0, w = 0;
+        for (int u = std::max(0, t - blend); u <= std::min(T - 1, t + blend); ++u) {
+            const double k = blend + 1 - std::abs(u - t);
+            s += k * wide[u], w += k;
+        }
+        out[t] = s / w;
+    }
+    return out;
+}
+
+void shift_down(JointPositions& P, const std::vector<double>& dy) {
+    for (int t = 0; t < P.n_frames; ++t)
+        for (int j = 0; j < P.n_joints; ++j) {
+            Vec3 p = P.at(t, j);
+            p.y -= dy[t];
+            P.set(t, j, p);
+        }
+}
+
+}  // namespace
+
+LockedFeet lock_feet(const JointPositions& rigid, const FootContacts& contacts, double fps,
+                     const FootLocking& o, const JointPositions* reference) {
+    PF_CHECK(rigid.n_joints == 22, "foot locking needs the 22-joint SMPL skeleton, got {} joints",
+             rigid.n_joints);
+    PF_CHECK(contacts.n_frames == rigid.n_frames, "contacts for {} frames, motion of {}", contacts.n_frames,
+             rigid.n_frames);
+    const int T = rigid.n_frames, blend = frames_of(o.blend_s, fps);
+    LockedFeet out;
+    out.joints        = rigid;
+    JointPositions& P = out.joints;
+    if (T == 0) return out;
+    PF_CHECK(!reference || (reference->n_frames == T && reference->n_joints == 22),
+             "a reference of {} frames for {}", reference ? reference->n_frames : 0, T);
+    // The feet's paths: the reference's (the recovered joints, whose feet the rigid fit moves by as
+    // much as its bones differ from theirs), on the rigid legs' lengths.
+    JointPositions R = reference ? *reference : rigid;
+    out.floor        = floor_heights(R, contacts, fps, o);
+    shift_down(P, out.floor);
+    shift_down(R, out.floor);
+
+    out.contacts = plausible_contacts(R, contacts, o);
+
+    FootPins pins[2];
+    FootTargets targets[2];
+    for (int f = 0; f < 2; ++f) {
+        const double len = motion::norm(P.at(0, kLegs[f].toe) - P.at(0, kLegs[f].ankle));
+        pins[f]          = plan_pins(R, len, out.contacts, kLegs[f], o);
+        targets[f]       = foot_targets(R, len, pins[f], kLegs[f], blend, o);
+    }
+    // The targets stay where they are in the world while the body comes down: the pins are points
+    // on the floor, and a swinging foot keeps its path (its knee bends more) instead of dragging.
+    out.pelvis_drop = pelvis_drop(P, targets, blend, o);
+    shift_down(P, out.pelvis_drop);
+
+    for (int f = 0; f < 2; ++f) {
+        const Leg& leg = kLegs[f];
+        for (int t = 0; t < T; ++t) {
+            const Vec3 hip = P.at(t, leg.hip), knee = P.at(t, leg.knee), ankle = P.at(t, leg.ankle);
+            // Knees bend forwards: the pelvis's facing is the hint for a straight leg.
+            const Vec3 across       = P.at(t, kLegs[0].hip) - P.at(t, kLegs[1].hip);
+            const Vec3 ahead        = motion::cross(across, Vec3{0, 1, 0});
+            const TwoBoneSolution s = solve_two_bone_ik(hip, knee, ankle, targets[f].ankle[t], ahead);
+            const Vec3 foot         = targets[f].toe[t] - targets[f].ankle[t];
+            P.set(t, leg.knee, s.mid);
+            P.set(t, leg.ankle, s.end);
+            P.set(t, leg.toe, s.end + foot);
+        }
+    }
+    return out;
+}
+
+}  // namespace phasefusion::rig

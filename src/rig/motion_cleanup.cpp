@@ -1,0 +1,138 @@
+#include "rig/motion_cleanup.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "motion/hml_skeleton.h"
+#include "motion/rigid_fit.h"
+
+namespace phasefusion::rig {
+namespace {
+using motion::JointPositions;
+using motion::Quat;
+using motion::Vec3;
+
+Quat qslerp_identity(const Quat& q, double w) {  // identity..q at w, the short way
+    Quat r             = q.w < 0 ? Quat{-q.w, -q.x, -q.y, -q.z} : q;
+    const double angle = 2 * std::acos(std::clamp(r.w, -1.0, 1.0));
+    const double s     = std::sqrt(std::max(0.0, 1 - r.w * r.w));
+    if (s < 1e-12) return {};
+    return motion::qaxis_angle({r.x / s, r.y / s, r.z / s}, angle * w);
+}
+
+// Frames [0, T] of a rigid loop (frame T the next cycle's first) with the seam eased shut over the
+// cycle: local rotations and the root's height (and in place its xz) move by t/T of the step from
+// frame T back to frame 0.
+JointPositions close_seam(const JointPositions& rigid, bool in_place) {
+    const auto& sk       = motion::t2m_skeleton();
+    motion::RigidFit fit = motion::fit_rigid_skeleton(rigid, sk);
+    const int T = rigid.n_frames - 1, J = rigid.n_joints;
+    std::vector<Quat> local(static_cast<size_t>(rigid.n_frames) * J);
+    auto L = [&](int t, int j) -> Quat& { return local[static_cast<size_t>(t) * J + j]; };
+    for (int t = 0; t <= T; ++t)
+        for (int j = 0; j < J; ++j) {
+            const Quat parent = j == 0 ? Quat{} : fit.rotation(t, sk.parents[j]);
+            L(t, j)           = motion::qmul(motion::qconj(parent), fit.rotation(t, j));
+        }
+    std::vector<Quat> delta(J);
+    for (int j = 0; j < J; ++j) delta[j] = motion::qmul(L(0, j), motion::qconj(L(T, j)));
+    Vec3 root_step = fit.root[0] - fit.root[T];
+    if (!in_place) root_step.x = root_step.z = 0;  // the travel per cycle is the loop's, not a seam
+    for (int t = 1; t <= T; ++t) {
+        const double w = static_cast<double>(t) / T;
+        for (int j = 0; j < J; ++j) {
+            L(t, j)            = motion::qnormalize(motion::qmul(qslerp_identity(delta[j], w), L(t, j)));
+            const Quat parent  = j == 0 ? Quat{} : fit.rotation(t, sk.parents[j]);
+            fit.rotation(t, j) = motion::qnormalize(motion::qmul(parent, L(t, j)));
+        }
+        fit.root[t] += root_step * w;
+    }
+    return motion::forward_kinematics(fit, sk);
+}
+
+// The same seam closed on positions (the reference the feet follow): each joint moves by t/T of
+// the step from frame T back to frame 0, the root's travel per cycle aside unless in place.
+JointPositions close_seam_positions(const JointPositions& raw, bool in_place) {
+    const int T = raw.n_frames - 1, J = raw.n_joints;
+    Vec3 travel = raw.at(T, 0) - raw.at(0, 0);
+    travel.y    = 0;
+    if (in_place) travel = {};
+    JointPositions out = raw;
+    for (int j = 0; j < J; ++j) {
+        const Vec3 step = raw.at(0, j) - (raw.at(T, j) - travel);
+        for (int t = 1; t <= T; ++t) out.set(t, j, raw.at(t, j) + step * (static_cast<double>(t) / T));
+    }
+    return out;
+}
+
+JointPositions frames_of(const JointPositions& a, int first, int n) {
+    JointPositions out(n, a.n_joints);
+    std::copy(a.xyz.begin() + static_cast<long>(first) * a.n_joints * 3,
+              a.xyz.begin() + static_cast<long>(first + n) * a.n_joints * 3, out.xyz.begin());
+    return out;
+}
+
+}  // namespace
+
+CleanedMotion clean_motion(const JointPositions& raw, const motion::FeatureFrames& features, double fps,
+                           const CleanupOptions& o) {
+    PF_CHECK(raw.n_frames == features.n_frames, "{} frames of joints, {} of features", raw.n_frames,
+             features.n_frames);
+    const auto& sk = motion::t2m_skeleton();
+    CleanedMotion out;
+    out.contacts = clean_contacts(features, fps, o.contacts);
+    if (raw.n_frames == 0) return out;
+    const LockedFeet locked = lock_feet(motion::rigid_joints(raw, sk), out.contacts, fps, o.locking, &raw);
+    // The locked joints are rigid already; the fit turns them into the rotations the BVH holds and
+    // its forward kinematics is what every other output writes.
+    out.joints   = motion::rigid_joints(locked.joints, sk);
+    out.contacts = locked.contacts;
+    return out;
+}
+
+CleanedMotion clean_loop(const JointPositions& raw, const motion::FeatureFrames& features, double fps,
+                         bool in_place, const CleanupOptions& o) {
+    PF_CHECK(raw.n_frames == features.n_frames && raw.n_frames >= 3, "a loop of {} frames and {} of features",
+             raw.n_frames, features.n_frames);
+    const auto& sk = motion::t2m_skeleton();
+    const int T = raw.n_frames - 1, J = raw.n_joints;
+    const JointPositions closed     = close_seam(motion::rigid_joints(raw, sk), in_place);
+    const JointPositions closed_raw = close_seam_positions(raw, in_place);
+    const Vec3 travel               = closed.at(T, 0) - closed.at(0, 0);  // per cycle, xz only
+    const Vec3 drift{travel.x, 0, travel.z};
+
+    // Enough cycles on either side that the floor's smoothing and the easing never see the ends.
+    const double reach_s = 4 * o.locking.floor_sigma_s + 2 * o.locking.blend_s;
+    const int side       = std::max(1, static_cast<int>(std::ceil(reach_s * fps / T)));
+    const int copies     = 2 * side + 1;
+    JointPositions tiled(copies * T, J), tiled_raw(copies * T, J);
+    motion::FeatureFrames tiled_features(copies * T, features.dim);
+    for (int k = 0; k < copies; ++k)
+        for (int t = 0; t < T; ++t) {
+            for (int j = 0; j < J; ++j) {
+                tiled.set(k * T + t, j, closed.at(t, j) + drift * (k - side));
+                tiled_raw.set(k * T + t, j, closed_raw.at(t, j) + drift * (k - side));
+            }
+            std::copy(features.row(t), features.row(t) + features.dim, tiled_features.row(k * T + t));
+        }
+    // Contacts cleaned on the repeated cycle, so that one across the seam is one contact.
+    const FootContacts tiled_contacts = clean_contacts(tiled_features, fps, o.contacts);
+    FootLocking locking               = o.locking;
+    if (in_place) locking.lock_horizontal = false;
+    const LockedFeet locked = lock_feet(tiled, tiled_contacts, fps, locking, &tiled_raw);
+
+    JointPositions with_next = frames_of(locked.joints, side * T, T + 1);
+    with_next                = motion::rigid_joints(with_next, sk);
+    CleanedMotion out;
+    out.joints    = frames_of(with_next, 0, T);
+    out.loop_next = frames_of(with_next, T, 1);
+    FootContacts cycle;
+    cycle.n_frames = T;
+    cycle.on.assign(locked.contacts.on.begin() + static_cast<long>(side) * T * kContactChannels,
+                    locked.contacts.on.begin() + static_cast<long>(side + 1) * T * kContactChannels);
+    out.contacts = std::move(cycle);
+    return out;
+}
+
+}  // namespace phasefusion::rig
