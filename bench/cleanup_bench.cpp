@@ -92,6 +92,19 @@ double wrap_ratio(const motion::JointPositions& p, const motion::JointPositions&
     return eval::join_step(with, p.n_frames) / eval::median_frame_step(p);
 }
 
+// The same wrap step over the mean step at the loop's other cycle boundaries (the same phase of the
+// motion): 1 when the seam is no different from a join between cycles inside the loop.
+double wrap_over_same_phase(const motion::JointPositions& p, const motion::JointPositions& next, int cycles) {
+    motion::JointPositions with(p.n_frames + 1, p.n_joints);
+    std::copy(p.xyz.begin(), p.xyz.end(), with.xyz.begin());
+    std::copy(next.xyz.begin(), next.xyz.end(), with.xyz.end() - p.n_joints * 3);
+    if (cycles < 2) return 0;
+    double inside = 0;
+    for (int k = 1; k < cycles; ++k)
+        inside += eval::join_step(with, static_cast<int>(std::lround(k * p.n_frames / double(cycles))));
+    return eval::join_step(with, p.n_frames) / (inside / (cycles - 1));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -141,8 +154,13 @@ int main(int argc, char** argv) {
             const model::GeneratedMotion m   = gen.generate(q);
             loops.push_back({{"seed", seed},
                              {"frames", m.joints.n_frames},
-                             {"raw", wrap_ratio(raw.joints, raw.loop_next)},
-                             {"cleaned", wrap_ratio(m.joints, m.loop_next)}});
+                             {"cycles", m.loop_cycles},
+                             {"wrap_over_median_step",
+                              {{"raw", wrap_ratio(raw.joints, raw.loop_next)},
+                               {"cleaned", wrap_ratio(m.joints, m.loop_next)}}},
+                             {"wrap_over_same_phase_step",
+                              {{"raw", wrap_over_same_phase(raw.joints, raw.loop_next, raw.loop_cycles)},
+                               {"cleaned", wrap_over_same_phase(m.joints, m.loop_next, m.loop_cycles)}}}});
         }
         out["loop_wrap_in_place_run"] = loops;
     }

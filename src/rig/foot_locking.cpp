@@ -129,30 +129,42 @@ FootPins plan_pins(const JointPositions& P, double len, const FootContacts& c, c
     const int joint[2]       = {leg.ankle, leg.toe};
     const double height[2]   = {o.ankle_contact_height, o.toe_contact_height};
     std::vector<Pin>* out[2] = {&pins.ankle, &pins.toe};
-    int open[2]              = {-1, -1};  // index of the joint's pin in progress
+    int open[2]              = {-1, -1};        // index of the joint's pin in progress
+    bool spent[2]            = {false, false};  // the channel's contact outran its pin
+    Vec3 start[2];                              // where the reference joint was when its pin began
+    auto travelled = [&](int k, int t) {
+        const Vec3 d = P.at(t, joint[k]) - start[k];
+        return std::hypot(d.x, d.z);
+    };
     for (int t = 0; t <= T; ++t) {
         for (int k = 0; k < 2; ++k) {
             const bool on = t < T && c.at(t, ch[k]);
-            if (!on && open[k] >= 0) {
+            if (!on) spent[k] = false;
+            if (open[k] >= 0 && (!on || travelled(k, t) > o.max_pin_travel)) {
                 (*out[k])[open[k]].end = t;
                 open[k]                = -1;
+                spent[k]               = on;
             }
         }
         if (t == T) break;
         for (int k = 0; k < 2; ++k) {
-            if (!c.at(t, ch[k]) || open[k] >= 0) continue;
+            if (!c.at(t, ch[k]) || open[k] >= 0 || spent[k]) continue;
             Pin pin;
             pin.first = pin.end = t;
             pin.toe             = k == 1;
+            start[k]            = P.at(t, joint[k]);
             const int other     = 1 - k;
             if (open[other] >= 0) {
                 const Vec3 from    = (*out[other])[open[other]].at;
                 const Vec3 heading = horizontal_direction(P.at(t, joint[k]) - P.at(t, joint[other]));
                 pin.at             = foot_length_away(from, heading * (k == 1 ? 1.0 : -1.0), height[k], len);
             } else {
+                // The mean over the frames this pin will hold.
                 Vec3 mean;
                 int n = 0;
-                for (int u = t; u < T && c.at(u, ch[k]); ++u) mean += P.at(u, joint[k]), ++n;
+                for (int u = t; u < T && c.at(u, ch[k]) && (u == t || travelled(k, u) <= o.max_pin_travel);
+                     ++u)
+                    mean += P.at(u, joint[k]), ++n;
                 mean   = mean * (1.0 / n);
                 pin.at = {mean.x, height[k], mean.z};
             }
@@ -216,11 +228,19 @@ std::vector<uint8_t> pinned_frames(const std::vector<Pin>& pins, int T) {
 // Where the ankle and toe go: each displaced onto its pins, the pair then one foot length apart
 // (the pinned joint stays, the other turns about it), the ankle lifted above its floor and the toe
 // pitched up to its floor.
-FootTargets foot_targets(const JointPositions& P, double len, const FootPins& pins, const Leg& leg, int blend,
-                         const FootLocking& o) {
-    const int T       = P.n_frames;
-    const auto Da     = joint_displacement(P, pins.ankle, leg.ankle, blend, o);
-    const auto Dt     = joint_displacement(P, pins.toe, leg.toe, blend, o);
+FootTargets foot_targets(const JointPositions& P, double len, const FootPins& pins, const Leg& leg, int swing,
+                         int blend, const FootLocking& o) {
+    const int T = P.n_frames;
+    // Across the floor over the swing, heights over the short blend: a pinned foot sits lower than
+    // the model put it, and carrying that into the swing would drag the toe along the floor.
+    auto displacement = [&](const std::vector<Pin>& pins_of, int joint) {
+        std::vector<Vec3> across   = joint_displacement(P, pins_of, joint, swing, o);
+        const std::vector<Vec3> up = joint_displacement(P, pins_of, joint, blend, o);
+        for (size_t t = 0; t < across.size(); ++t) across[t].y = up[t].y;
+        return across;
+    };
+    const auto Da     = displacement(pins.ankle, leg.ankle);
+    const auto Dt     = displacement(pins.toe, leg.toe);
     const auto toe_on = pinned_frames(pins.toe, T), ankle_on = pinned_frames(pins.ankle, T);
     FootTargets f{std::vector<Vec3>(T), std::vector<Vec3>(T)};
     for (int t = 0; t < T; ++t) {
@@ -257,7 +277,7 @@ std::vector<double> pelvis_drop(const JointPositions& P, const FootTargets (&tar
             const double across = std::hypot(a.x - hip.x, a.z - hip.z);
             if (across >= reach) continue;  // no drop helps: the leg goes as far as it can
             const double down = hip.y - a.y, can = std::sqrt(reach * reach - across * across);
-            if (down > can) need[t] = std::max(need[t], down - can);
+            if (down > can) need[t] = std::max(need[t], std::min(down - can, o.max_pelvis_drop));
         }
     }
     // Dilate by the window, then a triangular smoothing of the same width.
@@ -293,7 +313,7 @@ LockedFeet lock_feet(const JointPositions& rigid, const FootContacts& contacts, 
              rigid.n_joints);
     PF_CHECK(contacts.n_frames == rigid.n_frames, "contacts for {} frames, motion of {}", contacts.n_frames,
              rigid.n_frames);
-    const int T = rigid.n_frames, blend = frames_of(o.blend_s, fps);
+    const int T = rigid.n_frames, blend = frames_of(o.blend_s, fps), swing = frames_of(o.swing_s, fps);
     LockedFeet out;
     out.joints        = rigid;
     JointPositions& P = out.joints;
@@ -314,10 +334,22 @@ LockedFeet lock_feet(const JointPositions& rigid, const FootContacts& contacts, 
     for (int f = 0; f < 2; ++f) {
         const double len = motion::norm(P.at(0, kLegs[f].toe) - P.at(0, kLegs[f].ankle));
         pins[f]          = plan_pins(R, len, out.contacts, kLegs[f], o);
-        targets[f]       = foot_targets(R, len, pins[f], kLegs[f], blend, o);
+        targets[f]       = foot_targets(R, len, pins[f], kLegs[f], swing, blend, o);
     }
     // The targets stay where they are in the world while the body comes down: the pins are points
     // on the floor, and a swinging foot keeps its path (its knee bends more) instead of dragging.
+    // The contacts are the pinned frames.
+    for (int f = 0; f < 2; ++f)
+        for (int t = 0; t < T; ++t) {
+            out.contacts.set(t, kLegs[f].ankle_channel, false);
+            out.contacts.set(t, kLegs[f].toe_channel, false);
+        }
+    for (int f = 0; f < 2; ++f) {
+        for (const Pin& p : pins[f].ankle)
+            for (int t = p.first; t < p.end; ++t) out.contacts.set(t, kLegs[f].ankle_channel, true);
+        for (const Pin& p : pins[f].toe)
+            for (int t = p.first; t < p.end; ++t) out.contacts.set(t, kLegs[f].toe_channel, true);
+    }
     out.pelvis_drop = pelvis_drop(P, targets, blend, o);
     shift_down(P, out.pelvis_drop);
 

@@ -14,7 +14,7 @@ namespace phasefusion::rig {
 //  2. pins: the ankle and the toe are each pinned at one point while its own channel touches; the
 //     first pin of a contact sits at the joint's mean position over its frames at the real contact
 //     height, one that starts while the other joint is pinned one foot length from it (flat foot);
-//  3. each joint's displacement onto its pins, eased in and out between them (smoothstep, so
+//  3. each joint's displacement onto its pins, eased from pin to pin (smoothstep, so
 //     position and velocity stay continuous: no pop); ankle and toe kept one foot length apart
 //     (a heel lifting rolls over the pinned toe), ankles and toes kept above the floor;
 //  4. legs by two-bone IK keeping the knee's plane, the pelvis lowered (smoothly) where a leg cannot
@@ -32,10 +32,22 @@ struct FootLocking {
     // A channel is believed only while its joint is within this of its contact height (metres, after
     // the floor is removed): the real contacts' heights spread 1-2 cm (docs/cleanup.md).
     double contact_tolerance = 0.03;
-    double floor_sigma_s     = 1.0;   // smoothing of the floor over time (a Gaussian's sigma, seconds)
-    double blend_s           = 0.15;  // easing into and out of a pin (seconds)
+    // A pin holds while its joint (in the reference motion) stays within this of where the pin
+    // began, metres across the floor; a contact that slides further is let go for the rest of it
+    // (real contacts slide 2-4 cm; the model's channel sometimes stays on while the foot walks on).
+    double max_pin_travel = 0.3;
+    double floor_sigma_s  = 1.0;  // smoothing of the floor over time (a Gaussian's sigma, seconds)
+    // A foot between two pins moves from the one offset to the other over the whole stretch (most
+    // of it mid-swing, where the foot is high) when the stretch is at most twice this long, else
+    // it eases out of and into its pins over this long (seconds). A short easing made the foot
+    // catch up near the floor: GMD's skating ratio of a walk 0.48 against 0.44 (docs/cleanup.md).
+    double swing_s = 0.4;
+    double blend_s = 0.15;  // easing of the pelvis's lowering (seconds)
     // A leg is asked to reach at most this fraction of its length, so the knee never snaps straight.
     double max_reach = 0.995;
+    // The pelvis comes down at most this far (metres); a pin further away than that allows is
+    // reached for with a straight leg (a crouch looks worse than a foot that gives a little).
+    double max_pelvis_drop = 0.06;
     // false: pins hold heights only (an in-place loop's feet slide with the treadmill they stand on).
     bool lock_horizontal = true;
 };

@@ -103,7 +103,7 @@ CleanedMotion clean_loop(const JointPositions& raw, const motion::FeatureFrames&
     const Vec3 drift{travel.x, 0, travel.z};
 
     // Enough cycles on either side that the floor's smoothing and the easing never see the ends.
-    const double reach_s = 4 * o.locking.floor_sigma_s + 2 * o.locking.blend_s;
+    const double reach_s = 4 * o.locking.floor_sigma_s + 2 * (o.locking.blend_s + o.locking.swing_s);
     const int side       = std::max(1, static_cast<int>(std::ceil(reach_s * fps / T)));
     const int copies     = 2 * side + 1;
     JointPositions tiled(copies * T, J), tiled_raw(copies * T, J);

@@ -53,13 +53,15 @@ TEST(FootLocking, ASlidingFootEndsPinned) {
         EXPECT_NEAR(out.pelvis_drop[t], 0.0, 1e-12);
         EXPECT_NEAR(out.floor[t], 0.0, 1e-12);
     }
-    // Far from the contact (beyond the easing) the foot is where it was; the right foot never moves.
-    for (int t : {0, 1, 2, 38, 39})
+    // Far from the contact (beyond the 0.4 s easing: 8 frames) the foot is where it was; the right
+    // foot never moves.
+    ASSERT_DOUBLE_EQ(o.swing_s, 0.4);
+    for (int t : {0, 1, 38, 39})
         EXPECT_NEAR(motion::norm(out.joints.at(t, kLeftAnkleJoint) - raw.at(t, kLeftAnkleJoint)), 0.0, 1e-9);
     for (int t = 0; t < 40; ++t)
         for (int j : {2, 5, 8, 11}) EXPECT_NEAR(motion::norm(out.joints.at(t, j) - raw.at(t, j)), 0.0, 1e-9);
-    // Eased in and out: no frame-to-frame step of the ankle beyond the pin's offset spread over
-    // the easing window (0.15 s: 3 frames, offsets up to 15 cm) plus the body's own motion.
+    // Eased in and out: no frame-to-frame step of the ankle beyond the pin's offset (up to 15 cm)
+    // spread over the easing window (smoothstep's steepest is 1.5x the mean) plus the body's motion.
     for (int t = 1; t < 40; ++t)
         EXPECT_LT(motion::norm(out.joints.at(t, kLeftAnkleJoint) - out.joints.at(t - 1, kLeftAnkleJoint)),
                   0.075)
@@ -88,15 +90,33 @@ TEST(FootLocking, APinOutOfReachLowersThePelvisSmoothly) {
     const auto& sk = motion::t2m_skeleton();
     // The pelvis glides 1.2 m/s: with the left foot pinned for a second the leg cannot reach.
     const JointPositions raw = motion::forward_kinematics(testing::gliding_figure(40, 0.06, 0.02), sk);
-    const FootLocking o      = matching_heights(raw);
+    FootLocking o            = matching_heights(raw);
+    o.max_pin_travel         = 10;  // hold the pin whatever the slide
     const LockedFeet out     = lock_feet(raw, left_foot_down(40, 10, 30), 20, o);
     double most              = 0;
     for (int t = 0; t < 40; ++t) most = std::max(most, out.pelvis_drop[t]);
     EXPECT_GT(most, 0.01);
+    EXPECT_LE(most, o.max_pelvis_drop + 1e-12);
     for (int t = 1; t < 40; ++t) EXPECT_LT(std::abs(out.pelvis_drop[t] - out.pelvis_drop[t - 1]), 0.5 * most);
     for (int t = 0; t < 40; ++t)
         for (int j = 1; j < 22; ++j)
             EXPECT_NEAR(testing::bone_length(out.joints, t, j), testing::bone_length(raw, t, j), 1e-9);
+}
+
+TEST(FootLocking, AContactThatSlidesTooFarIsLetGo) {
+    const auto& sk = motion::t2m_skeleton();
+    // 0.06 m a frame: the raw ankle passes max_pin_travel (0.3 m) after 5 frames of its contact.
+    const JointPositions raw = motion::forward_kinematics(testing::gliding_figure(40, 0.06, 0.02), sk);
+    const FootLocking o      = matching_heights(raw);
+    ASSERT_DOUBLE_EQ(o.max_pin_travel, 0.3);
+    const LockedFeet out = lock_feet(raw, left_foot_down(40, 10, 30), 20, o);
+    for (int t = 0; t < 40; ++t) {
+        const bool held = t >= 10 && t < 15;  // travel 0.06 (t - 10) < 0.3 (at 15 it is 0.3 and a hair)
+        EXPECT_EQ(out.contacts.at(t, kLeftAnkle), held) << t;
+        if (t > 10 && held)
+            EXPECT_NEAR(motion::norm(out.joints.at(t, kLeftAnkleJoint) - out.joints.at(10, kLeftAnkleJoint)),
+                        0.0, 1e-9);
+    }
 }
 
 }  // namespace
