@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bench_args.h"
+#include "eval/foot_metrics.h"
 #include "eval/motion_smoothness.h"
 #include "model/model_file.h"
 #include "model/text_to_motion.h"
@@ -23,64 +24,15 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kFootJoints[4] = {7, 10, 8, 11};  // the contact channels' joints
-
-// Mean horizontal speed (m/s) of the contact joints over the frame pairs where the channel is on in
-// both frames.
-double contact_foot_speed(const motion::JointPositions& p, const rig::FootContacts& c, double fps) {
-    double sum = 0;
-    int n      = 0;
-    for (int t = 1; t < p.n_frames; ++t)
-        for (int ch = 0; ch < 4; ++ch) {
-            if (!c.at(t, ch) || !c.at(t - 1, ch)) continue;
-            const motion::Vec3 d = p.at(t, kFootJoints[ch]) - p.at(t - 1, kFootJoints[ch]);
-            sum += std::hypot(d.x, d.z) * fps;
-            ++n;
-        }
-    return n ? sum / n : 0;
-}
-
-// The largest max - min over the clip of any bone's length, metres.
-double bone_spread(const motion::JointPositions& p) {
-    const auto& sk = motion::t2m_skeleton();
-    double worst   = 0;
-    for (int j = 1; j < p.n_joints; ++j) {
-        double lo = 1e9, hi = 0;
-        for (int t = 0; t < p.n_frames; ++t) {
-            const double l = motion::norm(p.at(t, j) - p.at(t, sk.parents[j]));
-            lo = std::min(lo, l), hi = std::max(hi, l);
-        }
-        worst = std::max(worst, hi - lo);
-    }
-    return worst;
-}
-
-double median_lowest_foot(const motion::JointPositions& p) {
-    std::vector<double> low;
-    for (int t = 0; t < p.n_frames; ++t) {
-        double y = 1e9;
-        for (int j : kFootJoints) y = std::min(y, p.at(t, j).y);
-        low.push_back(y);
-    }
-    std::nth_element(low.begin(), low.begin() + low.size() / 2, low.end());
-    return low[low.size() / 2];
-}
-
-double min_height(const motion::JointPositions& p) {
-    double y = 1e9;
-    for (int t = 0; t < p.n_frames; ++t)
-        for (int j : kFootJoints) y = std::min(y, p.at(t, j).y);
-    return y;
-}
-
 json measure(const motion::JointPositions& p, const rig::FootContacts& said, const rig::FootContacts& locked,
              double fps) {
-    return {{"contact_foot_speed_mps", contact_foot_speed(p, said, fps)},
-            {"contact_foot_speed_locked_contacts_mps", contact_foot_speed(p, locked, fps)},
+    return {{"contact_foot_speed_mps", eval::contact_foot_speed(p, said.on, fps)},
+            {"contact_foot_speed_locked_contacts_mps", eval::contact_foot_speed(p, locked.on, fps)},
             {"skating_ratio", eval::foot_skating_ratio(p, {10, 11}, 0.05, 0.5 / fps, 5)},
-            {"bone_length_spread_mm", 1000 * bone_spread(p)},
-            {"lowest_foot_median_m", median_lowest_foot(p)},
-            {"lowest_foot_min_m", min_height(p)}};
+            {"skating_ratio_whole", eval::foot_skating_ratio(p, {10, 11}, 0.05, 0.5 / fps, 1)},
+            {"bone_length_spread_mm", 1000 * eval::bone_length_spread(p, motion::t2m_skeleton().parents)},
+            {"lowest_foot_median_m", eval::median_lowest_foot(p)},
+            {"below_floor_mm", 1000 * eval::below_floor(p)}};
 }
 
 // The loop's wrap: mean joint step from the last frame to the next cycle's first, over the median
@@ -139,8 +91,8 @@ int main(int argc, char** argv) {
     out["cases"] = cases;
     {
         const model::GeneratedMotion m           = run("someone sprints forward", 7, false, false);
-        out["sprint_seed7_lowest_foot_median_m"] = {{"raw", median_lowest_foot(m.raw_joints)},
-                                                    {"cleaned", median_lowest_foot(m.joints)}};
+        out["sprint_seed7_lowest_foot_median_m"] = {{"raw", eval::median_lowest_foot(m.raw_joints)},
+                                                    {"cleaned", eval::median_lowest_foot(m.joints)}};
     }
     {
         json loops = json::array();

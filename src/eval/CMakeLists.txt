@@ -16,7 +16,7 @@ endif()
 
 # Smoothness and transition metrics on joint positions (jerk, seams, skating): torch-free, so the
 # metrics and their tests build without libtorch.
-add_library(pf_eval_motion STATIC join_metrics.cpp motion_smoothness.cpp nearest_clip.cpp)
+add_library(pf_eval_motion STATIC foot_metrics.cpp join_metrics.cpp motion_smoothness.cpp nearest_clip.cpp)
 target_link_libraries(pf_eval_motion PUBLIC pf_motion pf_core)
 pf_set_warnings(pf_eval_motion)
 

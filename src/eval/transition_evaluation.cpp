@@ -7,11 +7,14 @@
 
 #include "core/error.h"
 #include "core/progress.h"
+#include "eval/foot_metrics.h"
 #include "eval/join_metrics.h"
 #include "eval/motion_smoothness.h"
 #include "eval/pae_reconstruction_error.h"
 #include "model/text_to_motion.h"
+#include "motion/hml_skeleton.h"
 #include "phase/phase_codec.h"
+#include "rig/foot_contacts.h"
 
 namespace phasefusion::eval {
 namespace {
@@ -45,6 +48,8 @@ struct JoinRow {
     JoinSet joins;
     std::vector<std::vector<double>> pae_curves;  // per join, [pae window] metres
     std::vector<double> skating_window, skating_whole;
+    // The clean-up's measures (eval/foot_metrics.h), contacts as the features say.
+    std::vector<double> contact_speed, bone_spread, below;
 };
 
 void measure(JoinRow& row, const FeatureFrames& features, const JointPositions& joints, int join,
@@ -54,6 +59,12 @@ void measure(JoinRow& row, const FeatureFrames& features, const JointPositions& 
     row.skating_window.push_back(foot_skating_ratio(
         joint_window(joints, std::max(0, join - h), std::min(joints.n_frames, join + h)), kFeet));
     row.skating_whole.push_back(foot_skating_ratio(joints, kFeet));
+    if (joints.n_joints == 22 && features.n_frames == joints.n_frames) {
+        row.contact_speed.push_back(
+            contact_foot_speed(joints, rig::contacts_from_features(features).on, 20.0));
+        row.bone_spread.push_back(bone_length_spread(joints, motion::t2m_skeleton().parents) * kMm);
+        row.below.push_back(below_floor(joints) * kMm);
+    }
     if (pae) {
         const int W = pae->config().window_frames, from = join - W / 2;
         if (from >= 0 && from + W <= features.n_frames)
@@ -67,6 +78,12 @@ json summary(const JoinRow& row, double gt_level) {
     j["row"]                 = row.name;
     j["foot_skating_window"] = mean_of(row.skating_window);
     j["foot_skating_whole"]  = mean_of(row.skating_whole);
+    auto mean_or_null        = [](const std::vector<double>& v) {
+        return v.empty() ? json(nullptr) : json(mean_of(v));
+    };
+    j["contact_foot_speed_mps"] = mean_or_null(row.contact_speed);
+    j["bone_length_spread_mm"]  = mean_or_null(row.bone_spread);
+    j["below_floor_mm"]         = mean_or_null(row.below);
     if (row.name != "real") {
         j["blend_frames"] = row.blend;
         j["start_pose"]   = row.join_pose;
@@ -109,7 +126,7 @@ json evaluate_transitions(const model::TextToMotion& gen, const phase::PhaseCode
     // Real joins: the middle of each take long enough for the jerk window (and, for the PAE column,
     // its window; shorter takes have no PAE entry).
     std::vector<JointPositions> long_enough;
-    JoinRow real_row{"real", 0, false, -1, JoinSet(W), {}, {}, {}};
+    JoinRow real_row{"real", 0, false, -1, JoinSet(W), {}, {}, {}, {}, {}, {}};
     for (size_t i = 0; i < real.joints.size(); ++i) {
         const auto& j = real.joints[i];
         if (j.n_frames < W + 4) continue;
@@ -119,28 +136,52 @@ json evaluate_transitions(const model::TextToMotion& gen, const phase::PhaseCode
     PF_EXPECT_INPUT(!long_enough.empty(), (Where{"", 0, "split"}), "no real take of >= {} frames", W + 4);
     const double gt_level = real_joins(long_enough, W).jerk_level;
 
-    std::vector<JoinRow> ways = {{"cut, no start pose", 0, false, -1, JoinSet(W), {}, {}, {}},
-                                 {"cut, start pose (paper's guidance)", 0, true, -1, JoinSet(W), {}, {}, {}},
-                                 {fmt::format("blend {}, no start pose", model::kDefaultBlendFrames),
-                                  model::kDefaultBlendFrames,
-                                  false,
-                                  -1,
-                                  JoinSet(W),
-                                  {},
-                                  {},
-                                  {}},
-                                 {fmt::format("blend {}, start pose, pose guidance {:g} (default)",
-                                              model::kDefaultBlendFrames, model::kDefaultPoseGuidance),
-                                  model::kDefaultBlendFrames,
-                                  true,
-                                  model::kDefaultPoseGuidance,
-                                  JoinSet(W),
-                                  {},
-                                  {},
-                                  {}}};
-    const int n               = o.segment_frames;
+    std::vector<JoinRow> ways = {
+        {"cut, no start pose", 0, false, -1, JoinSet(W), {}, {}, {}, {}, {}, {}},
+        {"cut, start pose (paper's guidance)", 0, true, -1, JoinSet(W), {}, {}, {}, {}, {}, {}},
+        {fmt::format("blend {}, no start pose", model::kDefaultBlendFrames),
+         model::kDefaultBlendFrames,
+         false,
+         -1,
+         JoinSet(W),
+         {},
+         {},
+         {},
+         {},
+         {},
+         {}},
+        {fmt::format("blend {}, start pose, pose guidance {:g} (default)", model::kDefaultBlendFrames,
+                     model::kDefaultPoseGuidance),
+         model::kDefaultBlendFrames,
+         true,
+         model::kDefaultPoseGuidance,
+         JoinSet(W),
+         {},
+         {},
+         {},
+         {},
+         {},
+         {}}};
+    // The same motion before the clean-up, measured beside each way (its "raw" entry).
+    std::vector<JoinRow> raw_ways;
+    for (const auto& way : ways) {
+        JoinRow r{way.name + " (raw)",
+                  way.blend,
+                  way.join_pose,
+                  way.pose_guidance,
+                  JoinSet(W),
+                  {},
+                  {},
+                  {},
+                  {},
+                  {},
+                  {}};
+        raw_ways.push_back(std::move(r));
+    }
+    const int n = o.segment_frames;
     for (size_t p = 0; p < pairs.size(); ++p)
-        for (auto& way : ways) {
+        for (size_t k = 0; k < ways.size(); ++k) {
+            auto& way = ways[k];
             model::GenerateRequest q;
             q.steps         = o.steps;
             q.threads       = o.threads;
@@ -151,11 +192,16 @@ json evaluate_transitions(const model::TextToMotion& gen, const phase::PhaseCode
             q.pose_guidance = way.pose_guidance;
             const auto m    = gen.generate(q);
             measure(way, m.features, m.joints, n, pae, W);
+            if (!m.raw_joints.xyz.empty()) measure(raw_ways[k], m.features, m.raw_joints, n, nullptr, W);
             bar.advance(1);
         }
 
     json rows = json::array({summary(real_row, gt_level)});
-    for (const auto& way : ways) rows.push_back(summary(way, gt_level));
+    for (size_t k = 0; k < ways.size(); ++k) {
+        json row = summary(ways[k], gt_level);
+        if (raw_ways[k].joins.size() > 0) row["raw"] = summary(raw_ways[k], gt_level);
+        rows.push_back(row);
+    }
 
     // Loops: the seam (the last frame into the first of the next cycle) against a real frame step.
     std::vector<double> seam, seam_step, real_step;
@@ -210,15 +256,22 @@ std::string transition_markdown(const json& t) {
     md +=
         "| join | joins | step (mm) | step / median step | PJ | AUJ | PAE recon (mm) | PAE recon at join "
         "(mm) | "
-        "foot skating (window) | foot skating (whole) |\n|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& r : t["rows"]) {
+        "foot skating (window) | foot skating (whole) | contact-foot speed (m/s) | bone-length spread (mm) | "
+        "below floor (mm) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    auto line = [&](const json& r, const std::string& name) {
         const json none;
-        md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-                          r["row"].get<std::string>(), r["joins"].get<int>(), num(r["join_step_mm"], 1),
-                          num(r["join_step_over_median_step"], 2), num(r["peak_jerk"], 4),
-                          num(r["area_under_jerk"], 3), num(r["pae_error_mm"], 1),
-                          num(r.value("pae_error_at_join_mm", none), 1), num(r["foot_skating_window"], 3),
-                          num(r["foot_skating_whole"], 3));
+        return fmt::format(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name,
+            r["joins"].get<int>(), num(r["join_step_mm"], 1), num(r["join_step_over_median_step"], 2),
+            num(r["peak_jerk"], 4), num(r["area_under_jerk"], 3), num(r.value("pae_error_mm", none), 1),
+            num(r.value("pae_error_at_join_mm", none), 1), num(r["foot_skating_window"], 3),
+            num(r["foot_skating_whole"], 3), num(r.value("contact_foot_speed_mps", none), 3),
+            num(r.value("bone_length_spread_mm", none), 1), num(r.value("below_floor_mm", none), 1));
+    };
+    for (const auto& r : t["rows"]) {
+        const std::string name = r["row"].get<std::string>();
+        md += line(r, r.contains("raw") ? name + " (cleaned)" : name);
+        if (r.contains("raw")) md += line(r["raw"], name + " (raw)");
     }
     const auto& l = t["loops"];
     if (l["loops"].get<int>() > 0)

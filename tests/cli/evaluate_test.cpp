@@ -162,6 +162,13 @@ TEST_F(Evaluate, TableOneAndTransitionsKeepTheirPromises) {
         EXPECT_EQ(row["joins"].get<int>(), 3);
         EXPECT_EQ(row["blend_frames"].get<int>(), blends[i]);
         EXPECT_EQ(row["start_pose"].get<bool>(), poses[i]);
+        // The clean-up: the row is the cleaned motion, "raw" the same motion before it; one rigid
+        // skeleton after, stretching bones before; the same joins measured.
+        ASSERT_TRUE(row.contains("raw")) << row["row"];
+        EXPECT_EQ(row["raw"]["joins"].get<int>(), 3);
+        EXPECT_LT(row["bone_length_spread_mm"].get<double>(), 1e-6);
+        EXPECT_GT(row["raw"]["bone_length_spread_mm"].get<double>(), 1.0);
+        EXPECT_LE(row["below_floor_mm"].get<double>(), 1e-6);
     }
     for (const auto& row : tr["rows"]) {
         ASSERT_TRUE(row["pae_error_mm"].is_number()) << row["row"];  // the model folder's pae.pfb
