@@ -52,3 +52,8 @@ endif()
 add_executable(bench_cleanup cleanup_bench.cpp)
 target_link_libraries(bench_cleanup PRIVATE pf_generate pf_eval_motion pf_rig pf_core)
 pf_set_warnings(bench_cleanup)
+
+# The pictures of docs/cleanup.md (toe height and speed, raw and cleaned, beside a real walk).
+add_executable(cleanup_figures cleanup_figures.cpp)
+target_link_libraries(cleanup_figures PRIVATE pf_generate pf_plot pf_io pf_core)
+pf_set_warnings(cleanup_figures)

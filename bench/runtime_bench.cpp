@@ -180,6 +180,22 @@ int main(int argc, char** argv) {
         rj["ratio_1960_over_196"]     = {{"torch", ms[1][0] / ms[0][0]}, {"infer", ms[1][1] / ms[0][1]}};
         cpu["request_text_to_joints"] = rj;
 
+        // The clean-up stage alone (rig/motion_cleanup.h) on a 200-frame walk: what the requests
+        // above include beside decoding.
+        {
+            auto q         = model::GenerateRequest::single("a person walks forward", 200, 1);
+            q.threads      = threads;
+            q.cleanup      = false;
+            const auto raw = gi.generate(q);
+            const auto c   = bench::time_it(
+                [&] {
+                    model::GeneratedMotion m = raw;
+                    model::clean_generated_motion(m, q);
+                },
+                10 * reps);
+            cpu["cleanup_ms_per_200_frames"] = {{"median", c.median_ms}, {"p90", c.p90_ms}};
+        }
+
         // Exactness on this model: the per-stage max abs error of the two paths.
         json ex            = json::object();
         ex["text_feature"] = max_abs(tb->text_feature(text), ib->text_feature(text));
