@@ -77,6 +77,25 @@ std::vector<double> floor_heights(const JointPositions& P, const FootContacts& c
             if (c.at(t, leg.ankle_channel))
                 samples.push_back({t, P.at(t, leg.ankle).y - o.ankle_contact_height});
         }
+    // Where the channels are silent for a while (a run whose channels never pass `on`), the strides'
+    // footfalls stand in: the frames where the lower toe is lowest within a stride's reach.
+    const int quiet = frames_of(o.silent_contacts_s, fps), reach = frames_of(o.footfall_s, fps);
+    std::vector<int> last_sample(T, -1), next_sample(T, -1);
+    for (const auto& s : samples) last_sample[s.t] = next_sample[s.t] = s.t;
+    for (int t = 1; t < T; ++t)
+        if (last_sample[t] < 0) last_sample[t] = last_sample[t - 1];
+    for (int t = T - 2; t >= 0; --t)
+        if (next_sample[t] < 0) next_sample[t] = next_sample[t + 1];
+    auto lower_toe = [&](int t) { return std::min(P.at(t, kLegs[0].toe).y, P.at(t, kLegs[1].toe).y); };
+    for (int t = 0; t < T; ++t) {
+        const bool silent = (last_sample[t] < 0 || t - last_sample[t] > quiet) &&
+                            (next_sample[t] < 0 || next_sample[t] - t > quiet);
+        if (!silent) continue;
+        bool lowest = true;
+        for (int u = std::max(0, t - reach); lowest && u <= std::min(T - 1, t + reach); ++u)
+            lowest = lower_toe(u) > lower_toe(t) || (lower_toe(u) == lower_toe(t) && u >= t);
+        if (lowest) samples.push_back({t, lower_toe(t) - o.toe_contact_height});
+    }
     const double sigma              = std::max(1.0, o.floor_sigma_s * fps);
     const std::vector<double> first = smooth_floor(samples, T, sigma);
     std::vector<FloorSample> kept;

@@ -37,6 +37,11 @@ struct FootLocking {
     // (real contacts slide 2-4 cm; the model's channel sometimes stays on while the foot walks on).
     double max_pin_travel = 0.3;
     double floor_sigma_s  = 1.0;  // smoothing of the floor over time (a Gaussian's sigma, seconds)
+    // Where no channel has touched for this long on either side (seconds), the lowest toe within
+    // `footfall_s` of a frame is taken for a footfall and samples the floor: runs whose channels
+    // stay under `on` float otherwise ("a person runs", seed 3: lowest foot 0.14 m).
+    double silent_contacts_s = 0.5;
+    double footfall_s        = 0.25;
     // A foot between two pins moves from the one offset to the other over the whole stretch (most
     // of it mid-swing, where the foot is high) when the stretch is at most twice this long, else
     // it eases out of and into its pins over this long (seconds). A short easing made the foot

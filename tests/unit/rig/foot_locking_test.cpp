@@ -113,9 +113,10 @@ TEST(FootLocking, AContactThatSlidesTooFarIsLetGo) {
     for (int t = 0; t < 40; ++t) {
         const bool held = t >= 10 && t < 15;  // travel 0.06 (t - 10) < 0.3 (at 15 it is 0.3 and a hair)
         EXPECT_EQ(out.contacts.at(t, kLeftAnkle), held) << t;
-        if (t > 10 && held)
+        if (t > 10 && held) {
             EXPECT_NEAR(motion::norm(out.joints.at(t, kLeftAnkleJoint) - out.joints.at(10, kLeftAnkleJoint)),
                         0.0, 1e-9);
+        }
     }
 }
 
