@@ -16,6 +16,7 @@
 #include "model/model_file.h"
 #include "model/text_to_motion.h"
 #include "motion/hml_skeleton.h"
+#include "motion/rigid_fit.h"
 #include "rig/foot_contacts.h"
 #include "timing.h"
 
@@ -23,6 +24,22 @@ using namespace phasefusion;
 using nlohmann::json;
 
 namespace {
+
+double mean_of(const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? 0 : s / v.size();
+}
+
+// FlowMDM's jerk (the L1 norm over xyz of the third difference) of one joint, averaged over frames.
+double mean_joint_jerk(const motion::JointPositions& p, int j) {
+    double s = 0;
+    for (int t = 3; t < p.n_frames; ++t) {
+        const motion::Vec3 e = p.at(t, j) - p.at(t - 1, j) * 3 + p.at(t - 2, j) * 3 - p.at(t - 3, j);
+        s += std::abs(e.x) + std::abs(e.y) + std::abs(e.z);
+    }
+    return p.n_frames > 3 ? s / (p.n_frames - 3) : 0;
+}
 
 json measure(const motion::JointPositions& p, const rig::FootContacts& said, const rig::FootContacts& locked,
              double fps) {
@@ -32,7 +49,10 @@ json measure(const motion::JointPositions& p, const rig::FootContacts& said, con
             {"skating_ratio_whole", eval::foot_skating_ratio(p, {10, 11}, 0.05, 0.5 / fps, 1)},
             {"bone_length_spread_mm", 1000 * eval::bone_length_spread(p, motion::t2m_skeleton().parents)},
             {"lowest_foot_median_m", eval::median_lowest_foot(p)},
-            {"below_floor_mm", 1000 * eval::below_floor(p)}};
+            {"below_floor_mm", 1000 * eval::below_floor(p)},
+            {"mean_max_joint_jerk", mean_of(eval::max_joint_jerk(p))},
+            {"mean_jerk_knees_wrists",
+             {mean_joint_jerk(p, 4), mean_joint_jerk(p, 5), mean_joint_jerk(p, 20), mean_joint_jerk(p, 21)}}};
 }
 
 // The loop's wrap: mean joint step from the last frame to the next cycle's first, over the median
@@ -83,10 +103,13 @@ int main(int argc, char** argv) {
             const model::GeneratedMotion m = run(text, seed, false, false);
             const rig::FootContacts said   = rig::contacts_from_features(m.features);
             const rig::FootContacts locked{m.joints.n_frames, m.contacts};
-            cases.push_back({{"text", text},
-                             {"seed", seed},
-                             {"raw", measure(m.raw_joints, said, locked, m.fps)},
-                             {"cleaned", measure(m.joints, said, locked, m.fps)}});
+            cases.push_back(
+                {{"text", text},
+                 {"seed", seed},
+                 {"raw", measure(m.raw_joints, said, locked, m.fps)},
+                 {"rigid_only",
+                  measure(motion::rigid_joints(m.raw_joints, motion::t2m_skeleton()), said, locked, m.fps)},
+                 {"cleaned", measure(m.joints, said, locked, m.fps)}});
         }
     out["cases"] = cases;
     {

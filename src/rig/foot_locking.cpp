@@ -25,11 +25,6 @@ struct Pin {
     Vec3 at;
 };
 
-double smoothstep(double x) {
-    x = std::clamp(x, 0.0, 1.0);
-    return x * x * (3 - 2 * x);
-}
-
 int frames_of(double seconds, double fps) {
     return std::max(1, static_cast<int>(std::lround(seconds * fps)));
 }
@@ -102,6 +97,29 @@ std::vector<double> floor_heights(const JointPositions& P, const FootContacts& c
     for (const auto& s : samples)
         if (std::abs(s.d - first[s.t]) <= o.contact_tolerance) kept.push_back(s);
     return kept.empty() ? first : smooth_floor(kept, T, sigma);
+}
+
+// Where the feet of `rigid` go: moved by the reference's offset from them, low-passed (a Gaussian
+// of `reference_smoothing_s`). Other joints are rigid's.
+JointPositions feet_following(const JointPositions& rigid, const JointPositions& reference, double fps,
+                              const FootLocking& o) {
+    const int T        = rigid.n_frames;
+    const double sigma = std::max(1e-3, o.reference_smoothing_s * fps);
+    const int radius   = static_cast<int>(std::ceil(3 * sigma));
+    JointPositions out = rigid;
+    for (const Leg& leg : kLegs)
+        for (int j : {leg.ankle, leg.toe})
+            for (int t = 0; t < T; ++t) {
+                Vec3 sum;
+                double w = 0;
+                for (int u = std::max(0, t - radius); u <= std::min(T - 1, t + radius); ++u) {
+                    const double k = std::exp(-0.5 * ((u - t) / sigma) * ((u - t) / sigma));
+                    sum += (reference.at(u, j) - rigid.at(u, j)) * k;
+                    w += k;
+                }
+                out.set(t, j, rigid.at(t, j) + sum * (1.0 / w));
+            }
+    return out;
 }
 
 // Stage 1b: a channel that says "down" while its joint is well above where it touches the floor is
@@ -194,20 +212,22 @@ FootPins plan_pins(const JointPositions& P, double len, const FootContacts& c, c
     return pins;
 }
 
-// Stage 3: the displacement of one joint per frame: onto its pins, eased between them. With
-// lock_horizontal off, heights only.
-std::vector<Vec3> joint_displacement(const JointPositions& P, const std::vector<Pin>& pins, int joint,
-                                     int blend, const FootLocking& o) {
-    const int T = P.n_frames;
-    std::vector<Vec3> D(T);
-    std::vector<uint8_t> pinned(T, 0);
-    for (const Pin& pin : pins)
-        for (int t = pin.first; t < pin.end; ++t) {
-            D[t] = pin.at - P.at(t, joint);
-            if (!o.lock_horizontal) D[t].x = D[t].z = 0;
-            pinned[t] = 1;
-        }
-    // The free stretches between pins: from the displacement at one end to the other's.
+// Stage 3: the foot's displacement per frame: onto its pins where one of its joints is pinned (the
+// ankle's pin when both are), eased between pins. In the free stretches it moves from the one pin's
+// displacement to the next one's by cubic Hermite curves that also take the displacement's rate of
+// change at the pin (minus the joint's own velocity there), so the foot's velocity is continuous:
+// it comes to rest on the pin and leaves it from rest. A long stretch eases out of one pin and into
+// the next over `window` frames.
+void ease_free_stretches(std::vector<Vec3>& D, const std::vector<uint8_t>& pinned, int window) {
+    const int T     = static_cast<int>(D.size());
+    auto slope_into = [&](int at, int from) {  // D[at] - D[from], both pinned; else 0
+        return from >= 0 && from < T && pinned[from] ? D[at] - D[from] : Vec3{};
+    };
+    auto hermite = [](const Vec3& p0, const Vec3& m0, const Vec3& p1, const Vec3& m1, double x, double L) {
+        const double x2 = x * x, x3 = x2 * x;
+        return p0 * (2 * x3 - 3 * x2 + 1) + m0 * ((x3 - 2 * x2 + x) * L) + p1 * (-2 * x3 + 3 * x2) +
+               m1 * ((x3 - x2) * L);
+    };
     for (int t = 0; t < T;) {
         if (pinned[t]) {
             ++t;
@@ -217,21 +237,23 @@ std::vector<Vec3> joint_displacement(const JointPositions& P, const std::vector<
         while (e < T && !pinned[e]) ++e;
         const bool before = t > 0, after = e < T;
         const Vec3 d0 = before ? D[t - 1] : Vec3{}, d1 = after ? D[e] : Vec3{};
+        const Vec3 m0 = before ? slope_into(t - 1, t - 2) : Vec3{};  // per frame
+        const Vec3 m1 = after ? slope_into(e + 1, e) : Vec3{};
         const int gap = e - t;
         for (int u = t; u < e; ++u) {
-            if (before && after && gap <= 2 * blend) {
-                const double w = smoothstep(static_cast<double>(u - t + 1) / (gap + 1));
-                D[u]           = d0 * (1 - w) + d1 * w;
+            if (before && after && gap <= 2 * window) {
+                const double L = gap + 1;
+                D[u]           = hermite(d0, m0, d1, m1, (u - t + 1) / L, L);
             } else {
                 Vec3 d;
-                if (before) d += d0 * (1 - smoothstep(static_cast<double>(u - t + 1) / (blend + 1)));
-                if (after) d += d1 * (1 - smoothstep(static_cast<double>(e - u) / (blend + 1)));
+                const double L = window + 1;
+                if (before && u - t + 1 < L) d += hermite(d0, m0, Vec3{}, Vec3{}, (u - t + 1) / L, L);
+                if (after && e - u < L) d += hermite(Vec3{}, Vec3{}, d1, m1, 1 - (e - u) / L, L);
                 D[u] = d;
             }
         }
         t = e;
     }
-    return D;
 }
 
 struct FootTargets {
@@ -244,14 +266,31 @@ std::vector<uint8_t> pinned_frames(const std::vector<Pin>& pins, int T) {
     return on;
 }
 
-// Where the ankle and toe go: each displaced onto its pins, the pair then one foot length apart
-// (the pinned joint stays, the other turns about it), the ankle lifted above its floor and the toe
-// pitched up to its floor.
+// One joint's displacement onto its own pins, eased between them. With lock_horizontal off,
+// heights only.
+std::vector<Vec3> joint_displacement(const JointPositions& P, const std::vector<Pin>& pins, int joint,
+                                     int window, const FootLocking& o) {
+    const int T = P.n_frames;
+    std::vector<Vec3> D(T);
+    std::vector<uint8_t> pinned(T, 0);
+    for (const Pin& pin : pins)
+        for (int t = pin.first; t < pin.end; ++t) {
+            D[t] = pin.at - P.at(t, joint);
+            if (!o.lock_horizontal) D[t].x = D[t].z = 0;
+            pinned[t] = 1;
+        }
+    ease_free_stretches(D, pinned, window);
+    return D;
+}
+
+// Where the ankle and toe go: each displaced onto its own pins (across the floor eased over the
+// swing, in height over the short blend: a pinned foot sits lower than the model put it, and
+// carrying that into the swing would drag the toe along the floor), the pair then one foot length
+// apart (the pinned joint stays, the other turns about it), the ankle lifted above its floor and
+// the toe pitched up to the floor.
 FootTargets foot_targets(const JointPositions& P, double len, const FootPins& pins, const Leg& leg, int swing,
                          int blend, const FootLocking& o) {
-    const int T = P.n_frames;
-    // Across the floor over the swing, heights over the short blend: a pinned foot sits lower than
-    // the model put it, and carrying that into the swing would drag the toe along the floor.
+    const int T       = P.n_frames;
     auto displacement = [&](const std::vector<Pin>& pins_of, int joint) {
         std::vector<Vec3> across   = joint_displacement(P, pins_of, joint, swing, o);
         const std::vector<Vec3> up = joint_displacement(P, pins_of, joint, blend, o);
@@ -288,9 +327,10 @@ std::vector<double> pelvis_drop(const JointPositions& P, const FootTargets (&tar
     const int T = P.n_frames;
     std::vector<double> need(T, 0.0);
     for (int f = 0; f < 2; ++f) {
-        const Leg& leg     = kLegs[f];
-        const double reach = o.max_reach * (motion::norm(P.at(0, leg.knee) - P.at(0, leg.hip)) +
-                                            motion::norm(P.at(0, leg.ankle) - P.at(0, leg.knee)));
+        const Leg& leg      = kLegs[f];
+        const double length = motion::norm(P.at(0, leg.knee) - P.at(0, leg.hip)) +
+                              motion::norm(P.at(0, leg.ankle) - P.at(0, leg.knee));
+        const double reach = std::min(o.max_reach * length, length - o.ik_softness);
         for (int t = 0; t < T; ++t) {
             const Vec3 hip = P.at(t, leg.hip), a = targets[f].ankle[t];
             const double across = std::hypot(a.x - hip.x, a.z - hip.z);
@@ -339,9 +379,11 @@ LockedFeet lock_feet(const JointPositions& rigid, const FootContacts& contacts, 
     if (T == 0) return out;
     PF_CHECK(!reference || (reference->n_frames == T && reference->n_joints == 22),
              "a reference of {} frames for {}", reference ? reference->n_frames : 0, T);
-    // The feet's paths: the reference's (the recovered joints, whose feet the rigid fit moves by as
-    // much as its bones differ from theirs), on the rigid legs' lengths.
-    JointPositions R = reference ? *reference : rigid;
+    // The feet's paths: the rigid fit's moved by the slow part of where the reference puts them
+    // (the rigid fit moves the feet by as much as its bones differ from the recovered ones, which
+    // lowered a walk's swing by 1.5 cm; the fast part is bone-length noise, which a rigid leg
+    // reaching for it turns into a trembling knee).
+    JointPositions R = reference ? feet_following(rigid, *reference, fps, o) : rigid;
     out.floor        = floor_heights(R, contacts, fps, o);
     shift_down(P, out.floor);
     shift_down(R, out.floor);
@@ -379,7 +421,8 @@ LockedFeet lock_feet(const JointPositions& rigid, const FootContacts& contacts, 
             // Knees bend forwards: the pelvis's facing is the hint for a straight leg.
             const Vec3 across       = P.at(t, kLegs[0].hip) - P.at(t, kLegs[1].hip);
             const Vec3 ahead        = motion::cross(across, Vec3{0, 1, 0});
-            const TwoBoneSolution s = solve_two_bone_ik(hip, knee, ankle, targets[f].ankle[t], ahead);
+            const TwoBoneSolution s = solve_two_bone_ik(hip, knee, ankle, targets[f].ankle[t], ahead,
+                                                        {o.ik_softness, o.knee_bend_weight});
             const Vec3 foot         = targets[f].toe[t] - targets[f].ankle[t];
             P.set(t, leg.knee, s.mid);
             P.set(t, leg.ankle, s.end);

@@ -50,9 +50,19 @@ struct FootLocking {
     double blend_s = 0.15;  // easing of the pelvis's lowering (seconds)
     // A leg is asked to reach at most this fraction of its length, so the knee never snaps straight.
     double max_reach = 0.995;
+    // Two-bone IK's soft reach (rig/two_bone_ik.h, metres): a leg near full extension reaching for
+    // a wavering target trembled at the knee (mean knee jerk of a walk 0.020 -> 0.066 with a hard
+    // reach). The pelvis comes down so that pins stay inside the hard part.
+    double ik_softness = 0.02;
+    // How much the knee's bending plane leans towards the pelvis's facing (rig/two_bone_ik.h,
+    // metres): a nearly straight leg's plane is otherwise millimetres of noise and the knee swivels.
+    double knee_bend_weight = 0.06;
     // The pelvis comes down at most this far (metres); a pin further away than that allows is
     // reached for with a straight leg (a crouch looks worse than a foot that gives a little).
     double max_pelvis_drop = 0.06;
+    // The feet follow the reference's offset from the rigid fit smoothed over this (a Gaussian's
+    // sigma, seconds): its fast part is the recovered bones' length noise.
+    double reference_smoothing_s = 0.1;
     // false: pins hold heights only (an in-place loop's feet slide with the treadmill they stand on).
     bool lock_horizontal = true;
 };

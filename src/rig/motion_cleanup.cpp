@@ -66,6 +66,51 @@ JointPositions close_seam_positions(const JointPositions& raw, bool in_place) {
     return out;
 }
 
+// The rigid fit of `raw` with each joint's local rotation and the root's path smoothed over time
+// (`passes` of a [1, 2, 1] / 4 filter, the first and last frames kept): the recovered joints carry
+// per-frame noise of their own, which a rigid chain adds up towards the hands (a walk's wrist jerk
+// 0.019 recovered, 0.025 fitted) and which legs reaching for pinned feet turn into a trembling knee.
+JointPositions smooth_rigid(const JointPositions& raw, int passes) {
+    const auto& sk       = motion::t2m_skeleton();
+    motion::RigidFit fit = motion::fit_rigid_skeleton(raw, sk);
+    const int T = fit.n_frames, J = fit.n_joints;
+    if (passes <= 0 || T < 3) return motion::forward_kinematics(fit, sk);
+    std::vector<Quat> local(static_cast<size_t>(T) * J);
+    auto L = [&](int t, int j) -> Quat& { return local[static_cast<size_t>(t) * J + j]; };
+    for (int t = 0; t < T; ++t)
+        for (int j = 0; j < J; ++j) {
+            const Quat parent = j == 0 ? Quat{} : fit.rotation(t, sk.parents[j]);
+            L(t, j)           = motion::qmul(motion::qconj(parent), fit.rotation(t, j));
+        }
+    // One hemisphere per joint along time, so that neighbours average the short way.
+    for (int j = 0; j < J; ++j)
+        for (int t = 1; t < T; ++t) {
+            const Quat& a = L(t - 1, j);
+            Quat& b       = L(t, j);
+            if (a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z < 0) b = {-b.w, -b.x, -b.y, -b.z};
+        }
+    for (int pass = 0; pass < passes; ++pass) {
+        const std::vector<Quat> q = local;
+        const std::vector<Vec3> r = fit.root;
+        for (int t = 1; t + 1 < T; ++t) {
+            for (int j = 0; j < J; ++j) {
+                const Quat& a = q[static_cast<size_t>(t - 1) * J + j];
+                const Quat& b = q[static_cast<size_t>(t) * J + j];
+                const Quat& c = q[static_cast<size_t>(t + 1) * J + j];
+                L(t, j)       = motion::qnormalize({(a.w + 2 * b.w + c.w) / 4, (a.x + 2 * b.x + c.x) / 4,
+                                                    (a.y + 2 * b.y + c.y) / 4, (a.z + 2 * b.z + c.z) / 4});
+            }
+            fit.root[t] = (r[t - 1] + r[t] * 2 + r[t + 1]) * 0.25;
+        }
+    }
+    for (int t = 0; t < T; ++t)
+        for (int j = 0; j < J; ++j) {
+            const Quat parent  = j == 0 ? Quat{} : fit.rotation(t, sk.parents[j]);
+            fit.rotation(t, j) = motion::qnormalize(motion::qmul(parent, L(t, j)));
+        }
+    return motion::forward_kinematics(fit, sk);
+}
+
 JointPositions frames_of(const JointPositions& a, int first, int n) {
     JointPositions out(n, a.n_joints);
     std::copy(a.xyz.begin() + static_cast<long>(first) * a.n_joints * 3,
@@ -83,7 +128,8 @@ CleanedMotion clean_motion(const JointPositions& raw, const motion::FeatureFrame
     CleanedMotion out;
     out.contacts = clean_contacts(features, fps, o.contacts);
     if (raw.n_frames == 0) return out;
-    const LockedFeet locked = lock_feet(motion::rigid_joints(raw, sk), out.contacts, fps, o.locking, &raw);
+    const LockedFeet locked =
+        lock_feet(smooth_rigid(raw, o.smoothing_passes), out.contacts, fps, o.locking, &raw);
     // The locked joints are rigid already; the fit turns them into the rotations the BVH holds and
     // its forward kinematics is what every other output writes.
     out.joints   = motion::rigid_joints(locked.joints, sk);
@@ -97,7 +143,7 @@ CleanedMotion clean_loop(const JointPositions& raw, const motion::FeatureFrames&
              raw.n_frames, features.n_frames);
     const auto& sk = motion::t2m_skeleton();
     const int T = raw.n_frames - 1, J = raw.n_joints;
-    const JointPositions closed     = close_seam(motion::rigid_joints(raw, sk), in_place);
+    const JointPositions closed     = close_seam(smooth_rigid(raw, o.smoothing_passes), in_place);
     const JointPositions closed_raw = close_seam_positions(raw, in_place);
     const Vec3 travel               = closed.at(T, 0) - closed.at(0, 0);  // per cycle, xz only
     const Vec3 drift{travel.x, 0, travel.z};

@@ -14,6 +14,10 @@ namespace phasefusion::rig {
 struct CleanupOptions {
     ContactCleaning contacts;
     FootLocking locking;
+    // Passes of a [1, 2, 1] / 4 filter over the rigid fit's local rotations and root path before
+    // the feet are pinned (docs/cleanup.md: the recovered joints' per-frame noise, which the rigid
+    // chain adds up and the leg IK amplifies; FlowMDM's jerk at joins measured with 0, 1, 2).
+    int smoothing_passes = 2;
 };
 
 struct CleanedMotion {

@@ -7,7 +7,8 @@ namespace phasefusion::rig {
 using motion::Vec3;
 
 TwoBoneSolution solve_two_bone_ik(const Vec3& root, const Vec3& mid, const Vec3& end, const Vec3& target,
-                                  const Vec3& bend) {
+                                  const Vec3& bend, const TwoBoneOptions& o) {
+    const double softness = o.softness;
     const double a = motion::norm(mid - root), b = motion::norm(end - mid);
     const Vec3 to_target = target - root;
     const double wanted  = motion::norm(to_target);
@@ -18,10 +19,16 @@ TwoBoneSolution solve_two_bone_ik(const Vec3& root, const Vec3& mid, const Vec3&
                          : motion::norm(old_dir) > 1e-12 ? motion::normalize(old_dir)
                                                          : motion::normalize(mid - root);
     const double lo = std::abs(a - b), hi = a + b;
-    const double d = std::clamp(wanted, lo, hi);
-    // The plane: the old mid's offset across the root-target line, else the hint.
-    Vec3 across = (mid - root) - dir * motion::dot(mid - root, dir);
-    if (motion::norm(across) < 1e-9 * a) across = bend - dir * motion::dot(bend, dir);
+    double d = std::clamp(wanted, lo, hi);
+    if (softness > 0 && wanted > hi - softness)
+        d = hi - softness * std::exp(-(wanted - (hi - softness)) / softness);
+    // The plane: the old mid's offset across the root-target line (plus the hint's pull), else the
+    // hint.
+    const Vec3 bend_across = bend - dir * motion::dot(bend, dir);
+    Vec3 across            = (mid - root) - dir * motion::dot(mid - root, dir);
+    if (o.bend_weight > 0 && motion::norm(bend_across) > 1e-12)
+        across += motion::normalize(bend_across) * o.bend_weight;
+    if (motion::norm(across) < 1e-9 * a) across = bend_across;
     if (motion::norm(across) < 1e-12) {
         // Neither gives a plane: any direction across the line.
         const Vec3 axis = std::abs(dir.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};

@@ -15,7 +15,20 @@ struct TwoBoneSolution {
 // where it pointed). A target out of reach leaves the chain straight towards it, one too close
 // folds it as far as the lengths allow. `bend` is the direction to bend towards when the old
 // chain is straight (no plane to keep).
+struct TwoBoneOptions {
+    // > 0 (metres): the last stretch of the reach is softened: a target within `softness` of full
+    // extension, or beyond, is approached along an exponential that reaches full extension only at
+    // infinity, so the knee does not snap straight and back as the target's distance wavers around
+    // the leg's length (the target is then missed by up to 0.37 softness at full extension).
+    double softness = 0;
+    // > 0 (metres): the bending plane is the old mid's offset across the root-target line plus this
+    // much of `bend`: a nearly straight chain, whose offset is a few millimetres of noise, bends
+    // where the hint says instead of swivelling frame to frame.
+    double bend_weight = 0;
+};
+
 TwoBoneSolution solve_two_bone_ik(const motion::Vec3& root, const motion::Vec3& mid, const motion::Vec3& end,
-                                  const motion::Vec3& target, const motion::Vec3& bend);
+                                  const motion::Vec3& target, const motion::Vec3& bend,
+                                  const TwoBoneOptions& options = {});
 
 }  // namespace phasefusion::rig
