@@ -28,7 +28,7 @@ namespace {
 double mean_of(const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x;
-    return v.empty() ? 0 : s / v.size();
+    return v.empty() ? 0 : s / static_cast<double>(v.size());
 }
 
 // FlowMDM's jerk (the L1 norm over xyz of the third difference) of one joint, averaged over frames.

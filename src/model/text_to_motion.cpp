@@ -11,6 +11,7 @@
 #include "compose/repeat_plan.h"
 #include "compose/root_motion.h"
 #include "core/error.h"
+#include "core/log.h"
 #include "core/runtime.h"
 #include "core/sha256.h"
 #include "io/bundle_file.h"
@@ -18,6 +19,7 @@
 #include "model/text_to_motion_impl.h"
 #include "motion/hml_recover.h"
 #include "motion/hml_skeleton.h"
+#include "motion/rigid_fit.h"
 #include "rig/motion_cleanup.h"
 #include "text/word_vocabulary.h"
 
@@ -515,7 +517,14 @@ GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
 
 void clean_generated_motion(GeneratedMotion& m, const GenerateRequest& q,
                             const motion::FeatureFrames* next_features) {
-    if (m.features.dim != motion::t2m_skeleton().feature_dim() || m.joints.n_frames == 0) return;
+    const auto& sk = motion::t2m_skeleton();
+    if (m.features.dim != sk.feature_dim() || m.joints.n_frames == 0) return;
+    // Bones folded to a point (an untrained model) have no rigid fit: the motion stays raw, and the
+    // outputs say so (no contacts, no "cleanup" in the provenance).
+    if (!motion::has_rigid_fit(m.joints, sk) || (q.loop && !motion::has_rigid_fit(m.loop_next, sk))) {
+        log::warn("generate", "the motion has a bone of zero length; left without the clean-up");
+        return;
+    }
     m.raw_joints = m.joints;
     rig::CleanedMotion c;
     if (q.loop && next_features && m.loop_next.n_frames == 1 && m.joints.n_frames >= 2) {

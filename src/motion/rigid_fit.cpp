@@ -110,6 +110,16 @@ RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& sk)
     return fit;
 }
 
+bool has_rigid_fit(const JointPositions& joints, const HmlSkeleton& sk) {
+    if (joints.n_joints != sk.n_joints() || joints.n_frames < 1) return false;
+    for (int t = 0; t < joints.n_frames; ++t)
+        for (int j = 1; j < sk.n_joints(); ++j) {
+            const double l = norm(joints.at(t, j) - joints.at(t, sk.parents[j]));
+            if (!(l > 0) || !std::isfinite(l)) return false;
+        }
+    return true;
+}
+
 JointPositions forward_kinematics(const RigidFit& fit, const HmlSkeleton& sk) {
     PF_CHECK(fit.n_joints == sk.n_joints(), "a fit of {} joints on the {} skeleton", fit.n_joints, sk.name);
     JointPositions out(fit.n_frames, fit.n_joints);

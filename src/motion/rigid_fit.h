@@ -32,6 +32,10 @@ struct RigidFit {
 // rounding. Throws BadInput for a zero-length or non-finite bone.
 RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& skeleton);
 
+// Whether fit_rigid_skeleton can take `joints`: every bone of every frame of finite, non-zero length
+// (an untrained model's output can fold a bone to a point).
+bool has_rigid_fit(const JointPositions& joints, const HmlSkeleton& skeleton);
+
 // The joints of a fit: root, then each joint at its parent plus the parent's rotation of its rest
 // offset. [T, J, 3]
 JointPositions forward_kinematics(const RigidFit& fit, const HmlSkeleton& skeleton);

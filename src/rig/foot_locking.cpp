@@ -256,6 +256,13 @@ void ease_free_stretches(std::vector<Vec3>& D, const std::vector<uint8_t>& pinne
     }
 }
 
+// v's direction; `fallback`'s where v is (nearly) zero, +Z where both are.
+Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
+    if (motion::norm(v) > 1e-9) return motion::normalize(v);
+    if (motion::norm(fallback) > 1e-9) return motion::normalize(fallback);
+    return {0, 0, 1};
+}
+
 struct FootTargets {
     std::vector<Vec3> ankle, toe;  // [T]
 };
@@ -304,9 +311,10 @@ FootTargets foot_targets(const JointPositions& P, double len, const FootPins& pi
     for (int t = 0; t < T; ++t) {
         Vec3 ankle = P.at(t, leg.ankle) + Da[t], toe = P.at(t, leg.toe) + Dt[t];
         if (toe_on[t] && !ankle_on[t]) {
-            ankle = toe + motion::normalize(ankle - toe) * len;  // the heel rolls over the toe
+            ankle = toe +
+                    unit_or(ankle - toe, P.at(t, leg.ankle) - P.at(t, leg.toe)) * len;  // heel rolls over toe
         } else {
-            toe = ankle + motion::normalize(toe - ankle) * len;
+            toe = ankle + unit_or(toe - ankle, P.at(t, leg.toe) - P.at(t, leg.ankle)) * len;
         }
         if (ankle.y < o.ankle_floor) {
             const double lift = o.ankle_floor - ankle.y;

@@ -128,8 +128,14 @@ CleanedMotion clean_motion(const JointPositions& raw, const motion::FeatureFrame
     CleanedMotion out;
     out.contacts = clean_contacts(features, fps, o.contacts);
     if (raw.n_frames == 0) return out;
-    const LockedFeet locked =
-        lock_feet(smooth_rigid(raw, o.smoothing_passes), out.contacts, fps, o.locking, &raw);
+    const JointPositions rigid = smooth_rigid(raw, o.smoothing_passes);
+    const LockedFeet locked    = lock_feet(rigid, out.contacts, fps, o.locking, &raw);
+    if (!motion::has_rigid_fit(locked.joints, sk)) {
+        // Degenerate legs (an untrained model's folded bones): the rigid motion, nothing pinned.
+        out.joints = rigid;
+        std::fill(out.contacts.on.begin(), out.contacts.on.end(), uint8_t(0));
+        return out;
+    }
     // The locked joints are rigid already; the fit turns them into the rotations the BVH holds and
     // its forward kinematics is what every other output writes.
     out.joints   = motion::rigid_joints(locked.joints, sk);
@@ -169,7 +175,9 @@ CleanedMotion clean_loop(const JointPositions& raw, const motion::FeatureFrames&
     const LockedFeet locked = lock_feet(tiled, tiled_contacts, fps, locking, &tiled_raw);
 
     JointPositions with_next = frames_of(locked.joints, side * T, T + 1);
-    with_next                = motion::rigid_joints(with_next, sk);
+    const bool pinned        = motion::has_rigid_fit(with_next, sk);
+    // Degenerate legs (an untrained model's folded bones): the closed rigid loop, nothing pinned.
+    with_next = pinned ? motion::rigid_joints(with_next, sk) : closed;
     CleanedMotion out;
     out.joints    = frames_of(with_next, 0, T);
     out.loop_next = frames_of(with_next, T, 1);
@@ -177,6 +185,7 @@ CleanedMotion clean_loop(const JointPositions& raw, const motion::FeatureFrames&
     cycle.n_frames = T;
     cycle.on.assign(locked.contacts.on.begin() + static_cast<long>(side) * T * kContactChannels,
                     locked.contacts.on.begin() + static_cast<long>(side + 1) * T * kContactChannels);
+    if (!pinned) std::fill(cycle.on.begin(), cycle.on.end(), uint8_t(0));
     out.contacts = std::move(cycle);
     return out;
 }
