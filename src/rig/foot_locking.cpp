@@ -220,8 +220,9 @@ FootPins plan_pins(const JointPositions& P, double len, const FootContacts& c, c
 // the next over `window` frames.
 void ease_free_stretches(std::vector<Vec3>& D, const std::vector<uint8_t>& pinned, int window) {
     const int T     = static_cast<int>(D.size());
-    auto slope_into = [&](int at, int from) {  // D[at] - D[from], both pinned; else 0
-        return from >= 0 && from < T && pinned[from] ? D[at] - D[from] : Vec3{};
+    auto slope_into = [&](int at, int from) {  // D[at] - D[from] where both are pinned; else 0
+        const bool inside = at >= 0 && at < T && from >= 0 && from < T;
+        return inside && pinned[at] && pinned[from] ? D[at] - D[from] : Vec3{};
     };
     auto hermite = [](const Vec3& p0, const Vec3& m0, const Vec3& p1, const Vec3& m1, double x, double L) {
         const double x2 = x * x, x3 = x2 * x;
