@@ -117,7 +117,13 @@ JointPositions feet_following(const JointPositions& rigid, const JointPositions&
                     sum += (reference.at(u, j) - rigid.at(u, j)) * k;
                     w += k;
                 }
-                out.set(t, j, rigid.at(t, j) + sum * (1.0 / w));
+                // An offset of more than a few centimetres is the recovered bones folding (a tucked
+                // jump's shin 40 cm short): reaching for it folds the rigid knee, so it fades out.
+                const Vec3 offset = sum * (1.0 / w);
+                const double n    = motion::norm(offset);
+                const double keep =
+                    std::clamp((2 * o.max_reference_offset - n) / o.max_reference_offset, 0.0, 1.0);
+                out.set(t, j, rigid.at(t, j) + offset * keep);
             }
     return out;
 }
@@ -431,7 +437,7 @@ LockedFeet lock_feet(const JointPositions& rigid, const FootContacts& contacts, 
             const Vec3 across       = P.at(t, kLegs[0].hip) - P.at(t, kLegs[1].hip);
             const Vec3 ahead        = motion::cross(across, Vec3{0, 1, 0});
             const TwoBoneSolution s = solve_two_bone_ik(hip, knee, ankle, targets[f].ankle[t], ahead,
-                                                        {o.ik_softness, o.knee_bend_weight});
+                                                        {o.ik_softness, o.knee_bend_weight, true});
             const Vec3 foot         = targets[f].toe[t] - targets[f].ankle[t];
             P.set(t, leg.knee, s.mid);
             P.set(t, leg.ankle, s.end);

@@ -63,6 +63,8 @@ struct FootLocking {
     // The feet follow the reference's offset from the rigid fit smoothed over this (a Gaussian's
     // sigma, seconds): its fast part is the recovered bones' length noise.
     double reference_smoothing_s = 0.1;
+    // Offsets up to this are followed in full, fading to none at twice it (metres).
+    double max_reference_offset = 0.05;
     // false: pins hold heights only (an in-place loop's feet slide with the treadmill they stand on).
     bool lock_horizontal = true;
 };

@@ -26,6 +26,11 @@ TwoBoneSolution solve_two_bone_ik(const Vec3& root, const Vec3& mid, const Vec3&
     // hint.
     const Vec3 bend_across = bend - dir * motion::dot(bend, dir);
     Vec3 across            = (mid - root) - dir * motion::dot(mid - root, dir);
+    if (o.hinge && motion::norm(bend_across) > 1e-12) {
+        const Vec3 h    = motion::normalize(bend_across);
+        const double on = motion::dot(across, h);
+        if (on < 0) across += h * (-2 * on);
+    }
     if (o.bend_weight > 0 && motion::norm(bend_across) > 1e-12)
         across += motion::normalize(bend_across) * o.bend_weight;
     if (motion::norm(across) < 1e-9 * a) across = bend_across;

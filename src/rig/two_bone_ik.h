@@ -25,6 +25,9 @@ struct TwoBoneOptions {
     // much of `bend`: a nearly straight chain, whose offset is a few millimetres of noise, bends
     // where the hint says instead of swivelling frame to frame.
     double bend_weight = 0;
+    // The mid joint is a hinge that only bends towards `bend` (a knee towards the front): an offset
+    // pointing away from it is mirrored to its side, so a nearly straight leg never folds backwards.
+    bool hinge = false;
 };
 
 TwoBoneSolution solve_two_bone_ik(const motion::Vec3& root, const motion::Vec3& mid, const motion::Vec3& end,
