@@ -12,6 +12,7 @@
 
 #include "bench_args.h"
 #include "eval/foot_metrics.h"
+#include "eval/join_metrics.h"
 #include "eval/motion_smoothness.h"
 #include "model/model_file.h"
 #include "model/text_to_motion.h"
@@ -24,12 +25,6 @@ using namespace phasefusion;
 using nlohmann::json;
 
 namespace {
-
-double mean_of(const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x;
-    return v.empty() ? 0 : s / static_cast<double>(v.size());
-}
 
 // FlowMDM's jerk (the L1 norm over xyz of the third difference) of one joint, averaged over frames.
 double mean_joint_jerk(const motion::JointPositions& p, int j) {
@@ -50,7 +45,7 @@ json measure(const motion::JointPositions& p, const rig::FootContacts& said, con
             {"bone_length_spread_mm", 1000 * eval::bone_length_spread(p, motion::t2m_skeleton().parents)},
             {"lowest_foot_median_m", eval::median_lowest_foot(p)},
             {"below_floor_mm", 1000 * eval::below_floor(p)},
-            {"mean_max_joint_jerk", mean_of(eval::max_joint_jerk(p))},
+            {"mean_max_joint_jerk", eval::mean_of(eval::max_joint_jerk(p))},
             {"mean_jerk_knees_wrists",
              {mean_joint_jerk(p, 4), mean_joint_jerk(p, 5), mean_joint_jerk(p, 20), mean_joint_jerk(p, 21)}}};
 }
@@ -58,18 +53,14 @@ json measure(const motion::JointPositions& p, const rig::FootContacts& said, con
 // The loop's wrap: mean joint step from the last frame to the next cycle's first, over the median
 // step of the loop itself.
 double wrap_ratio(const motion::JointPositions& p, const motion::JointPositions& next) {
-    motion::JointPositions with(p.n_frames + 1, p.n_joints);
-    std::copy(p.xyz.begin(), p.xyz.end(), with.xyz.begin());
-    std::copy(next.xyz.begin(), next.xyz.end(), with.xyz.end() - p.n_joints * 3);
+    const motion::JointPositions with = motion::concat_frames(p, next);
     return eval::join_step(with, p.n_frames) / eval::median_frame_step(p);
 }
 
 // The same wrap step over the mean step at the loop's other cycle boundaries (the same phase of the
 // motion): 1 when the seam is no different from a join between cycles inside the loop.
 double wrap_over_same_phase(const motion::JointPositions& p, const motion::JointPositions& next, int cycles) {
-    motion::JointPositions with(p.n_frames + 1, p.n_joints);
-    std::copy(p.xyz.begin(), p.xyz.end(), with.xyz.begin());
-    std::copy(next.xyz.begin(), next.xyz.end(), with.xyz.end() - p.n_joints * 3);
+    const motion::JointPositions with = motion::concat_frames(p, next);
     if (cycles < 2) return 0;
     double inside = 0;
     for (int k = 1; k < cycles; ++k)

@@ -83,13 +83,6 @@ double cadence_frames(const FeatureFrames& f, int from, int to) {
     return 0;
 }
 
-JointPositions concat_next(const JointPositions& j, const JointPositions& next) {
-    JointPositions out(j.n_frames + 1, j.n_joints);
-    std::copy(j.xyz.begin(), j.xyz.end(), out.xyz.begin());
-    std::copy(next.xyz.begin(), next.xyz.end(), out.xyz.begin() + static_cast<long>(j.xyz.size()));
-    return out;
-}
-
 // A set of joins and how far each join's second segment strays from its prompt alone.
 struct JoinStats {
     JoinSet joins;
@@ -254,7 +247,7 @@ std::string composition_report(const CompositionReportOptions& o) {
             q.loop         = true;
             q.in_place     = in_place;
             const auto m   = gen.generate(q);
-            const auto all = concat_next(m.joints, m.loop_next);
+            const auto all = motion::concat_frames(m.joints, m.loop_next);
             const int N    = m.joints.n_frames;
             double max_xz  = 0;
             for (int t = 0; t <= N; ++t)

@@ -31,14 +31,6 @@ FeatureFrames feature_window(const FeatureFrames& f, int from, int to) {
     return w;
 }
 
-JointPositions joint_window(const JointPositions& j, int from, int to) {
-    JointPositions w(to - from, j.n_joints);
-    const size_t per = static_cast<size_t>(j.n_joints) * 3;
-    std::copy(j.xyz.begin() + static_cast<long>(from * per), j.xyz.begin() + static_cast<long>(to * per),
-              w.xyz.begin());
-    return w;
-}
-
 // What is measured at each join of one way of joining (or of real takes).
 struct JoinRow {
     std::string name;
@@ -57,7 +49,7 @@ void measure(JoinRow& row, const FeatureFrames& features, const JointPositions& 
     row.joins.add(joints, join);
     const int h = jerk_window / 2;
     row.skating_window.push_back(foot_skating_ratio(
-        joint_window(joints, std::max(0, join - h), std::min(joints.n_frames, join + h)), kFeet));
+        motion::joint_frames(joints, std::max(0, join - h), std::min(joints.n_frames, join + h)), kFeet));
     row.skating_whole.push_back(foot_skating_ratio(joints, kFeet));
     if (joints.n_joints == 22 && features.n_frames == joints.n_frames) {
         row.contact_speed.push_back(
@@ -213,10 +205,7 @@ json evaluate_transitions(const model::TextToMotion& gen, const phase::PhaseCode
         q.segments   = {model::PromptSegment::of(pairs[static_cast<size_t>(i) % pairs.size()].first, n,
                                                  o.seed + 7919ULL + static_cast<uint64_t>(i), o.guidance)};
         const auto m = gen.generate(q);
-        JointPositions all(m.joints.n_frames + 1, m.joints.n_joints);
-        std::copy(m.joints.xyz.begin(), m.joints.xyz.end(), all.xyz.begin());
-        std::copy(m.loop_next.xyz.begin(), m.loop_next.xyz.end(),
-                  all.xyz.begin() + static_cast<long>(m.joints.xyz.size()));
+        const JointPositions all = motion::concat_frames(m.joints, m.loop_next);
         seam.push_back(loop_seam_error(all) * kMm);
         seam_step.push_back(join_step(all, m.joints.n_frames) * kMm);
         bar.advance(1);

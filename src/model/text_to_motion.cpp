@@ -528,9 +528,7 @@ void clean_generated_motion(GeneratedMotion& m, const GenerateRequest& q,
     m.raw_joints = m.joints;
     rig::CleanedMotion c;
     if (q.loop && next_features && m.loop_next.n_frames == 1 && m.joints.n_frames >= 2) {
-        motion::JointPositions raw(m.joints.n_frames + 1, m.joints.n_joints);
-        std::copy(m.joints.xyz.begin(), m.joints.xyz.end(), raw.xyz.begin());
-        std::copy(m.loop_next.xyz.begin(), m.loop_next.xyz.end(), raw.xyz.end() - m.joints.n_joints * 3);
+        const motion::JointPositions raw = motion::concat_frames(m.joints, m.loop_next);
         motion::FeatureFrames f(m.features.n_frames + 1, m.features.dim);
         std::copy(m.features.values.begin(), m.features.values.end(), f.values.begin());
         std::copy(next_features->values.begin(), next_features->values.end(), f.values.end() - f.dim);

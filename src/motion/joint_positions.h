@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -27,5 +28,23 @@ struct JointPositions {
         p[0] = v.x, p[1] = v.y, p[2] = v.z;
     }
 };
+
+// Frames [from, to) of `joints` (0 <= from <= to <= n_frames, not checked).
+inline JointPositions joint_frames(const JointPositions& joints, int from, int to) {
+    JointPositions out(to - from, joints.n_joints);
+    const size_t per = static_cast<size_t>(joints.n_joints) * 3;
+    std::copy(joints.xyz.begin() + static_cast<long>(from * per),
+              joints.xyz.begin() + static_cast<long>(to * per), out.xyz.begin());
+    return out;
+}
+
+// `a`'s frames, then `b`'s (the same joint count, not checked): e.g. a loop and the first frame of
+// its next cycle.
+inline JointPositions concat_frames(const JointPositions& a, const JointPositions& b) {
+    JointPositions out(a.n_frames + b.n_frames, a.n_joints);
+    std::copy(a.xyz.begin(), a.xyz.end(), out.xyz.begin());
+    std::copy(b.xyz.begin(), b.xyz.end(), out.xyz.begin() + static_cast<long>(a.xyz.size()));
+    return out;
+}
 
 }  // namespace phasefusion::motion

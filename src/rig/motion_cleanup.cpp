@@ -111,13 +111,6 @@ JointPositions smooth_rigid(const JointPositions& raw, int passes) {
     return motion::forward_kinematics(fit, sk);
 }
 
-JointPositions frames_of(const JointPositions& a, int first, int n) {
-    JointPositions out(n, a.n_joints);
-    std::copy(a.xyz.begin() + static_cast<long>(first) * a.n_joints * 3,
-              a.xyz.begin() + static_cast<long>(first + n) * a.n_joints * 3, out.xyz.begin());
-    return out;
-}
-
 }  // namespace
 
 CleanedMotion clean_motion(const JointPositions& raw, const motion::FeatureFrames& features, double fps,
@@ -174,13 +167,13 @@ CleanedMotion clean_loop(const JointPositions& raw, const motion::FeatureFrames&
     if (in_place) locking.lock_horizontal = false;
     const LockedFeet locked = lock_feet(tiled, tiled_contacts, fps, locking, &tiled_raw);
 
-    JointPositions with_next = frames_of(locked.joints, side * T, T + 1);
+    JointPositions with_next = motion::joint_frames(locked.joints, side * T, side * T + T + 1);
     const bool pinned        = motion::has_rigid_fit(with_next, sk);
     // Degenerate legs (an untrained model's folded bones): the closed rigid loop, nothing pinned.
     with_next = pinned ? motion::rigid_joints(with_next, sk) : closed;
     CleanedMotion out;
-    out.joints    = frames_of(with_next, 0, T);
-    out.loop_next = frames_of(with_next, T, 1);
+    out.joints    = motion::joint_frames(with_next, 0, T);
+    out.loop_next = motion::joint_frames(with_next, T, T + 1);
     FootContacts cycle;
     cycle.n_frames = T;
     cycle.on.assign(locked.contacts.on.begin() + static_cast<long>(side) * T * kContactChannels,
