@@ -10,7 +10,8 @@ namespace phasefusion::io {
 
 BVHFile joints_to_bvh(const motion::JointPositions& joints, const motion::HmlSkeleton& sk,
                       const JointsToBVHOptions& options) {
-    const motion::RigidFit fit = motion::fit_rigid_skeleton(joints, sk);
+    const motion::RigidFit fit            = motion::fit_rigid_skeleton(joints, sk);
+    const std::vector<motion::Quat> local = motion::local_rotations(fit, sk);
     const int J = sk.n_joints(), T = joints.n_frames;
     std::vector<std::vector<int>> children(J);
     for (int j = 1; j < J; ++j) children[sk.parents[j]].push_back(j);
@@ -60,9 +61,8 @@ BVHFile joints_to_bvh(const motion::JointPositions& joints, const motion::HmlSke
 
     for (int t = 0; t < T; ++t) {
         for (int j : order) {
-            const motion::Quat parent = j == 0 ? motion::Quat{} : fit.rotation(t, sk.parents[j]);
-            const motion::Quat local  = motion::qmul(motion::qconj(parent), fit.rotation(t, j));
-            auto euler                = motion::quat_to_euler(motion::EulerOrder::ZYX, local);
+            auto euler =
+                motion::quat_to_euler(motion::EulerOrder::ZYX, local[static_cast<size_t>(t) * J + j]);
             double* row =
                 &bvh.values[static_cast<size_t>(t) * column + bvh.joints[bvh_index[j]].first_channel];
             int k = 0;

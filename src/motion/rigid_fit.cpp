@@ -110,6 +110,25 @@ RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& sk)
     return fit;
 }
 
+std::vector<Quat> local_rotations(const RigidFit& fit, const HmlSkeleton& sk) {
+    std::vector<Quat> local(fit.global.size());
+    for (int t = 0; t < fit.n_frames; ++t)
+        for (int j = 0; j < fit.n_joints; ++j) {
+            const Quat parent = j == 0 ? Quat{} : fit.rotation(t, sk.parents[j]);
+            local[static_cast<size_t>(t) * fit.n_joints + j] = qmul(qconj(parent), fit.rotation(t, j));
+        }
+    return local;
+}
+
+void set_local_rotations(RigidFit& fit, const std::vector<Quat>& local, const HmlSkeleton& sk) {
+    PF_CHECK(local.size() == fit.global.size(), "{} local rotations for {}", local.size(), fit.global.size());
+    for (int t = 0; t < fit.n_frames; ++t)
+        for (int j = 0; j < fit.n_joints; ++j) {
+            const Quat parent  = j == 0 ? Quat{} : fit.rotation(t, sk.parents[j]);
+            fit.rotation(t, j) = qnormalize(qmul(parent, local[static_cast<size_t>(t) * fit.n_joints + j]));
+        }
+}
+
 bool has_rigid_fit(const JointPositions& joints, const HmlSkeleton& sk) {
     if (joints.n_joints != sk.n_joints() || joints.n_frames < 1) return false;
     for (int t = 0; t < joints.n_frames; ++t)

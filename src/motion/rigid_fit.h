@@ -32,6 +32,12 @@ struct RigidFit {
 // rounding. Throws BadInput for a zero-length or non-finite bone.
 RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& skeleton);
 
+// Each joint's rotation relative to its parent's (the root's: its global one), [T, J]: what a BVH
+// stores, and what smoothing and seam closing work on.
+std::vector<Quat> local_rotations(const RigidFit& fit, const HmlSkeleton& skeleton);
+// The inverse: each joint's global rotation from `local` [T, J], parents first, normalised.
+void set_local_rotations(RigidFit& fit, const std::vector<Quat>& local, const HmlSkeleton& skeleton);
+
 // Whether fit_rigid_skeleton can take `joints`: every bone of every frame of finite, non-zero length
 // (an untrained model's output can fold a bone to a point).
 bool has_rigid_fit(const JointPositions& joints, const HmlSkeleton& skeleton);

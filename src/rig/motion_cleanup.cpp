@@ -21,34 +21,25 @@ Quat qslerp_identity(const Quat& q, double w) {  // identity..q at w, the short 
     return motion::qaxis_angle({r.x / s, r.y / s, r.z / s}, angle * w);
 }
 
-// Frames [0, T] of a rigid loop (frame T the next cycle's first) with the seam eased shut over the
-// cycle: local rotations and the root's height (and in place its xz) move by t/T of the step from
-// frame T back to frame 0.
-JointPositions close_seam(const JointPositions& rigid, bool in_place) {
-    const auto& sk       = motion::t2m_skeleton();
-    motion::RigidFit fit = motion::fit_rigid_skeleton(rigid, sk);
-    const int T = rigid.n_frames - 1, J = rigid.n_joints;
-    std::vector<Quat> local(static_cast<size_t>(rigid.n_frames) * J);
-    auto L = [&](int t, int j) -> Quat& { return local[static_cast<size_t>(t) * J + j]; };
-    for (int t = 0; t <= T; ++t)
-        for (int j = 0; j < J; ++j) {
-            const Quat parent = j == 0 ? Quat{} : fit.rotation(t, sk.parents[j]);
-            L(t, j)           = motion::qmul(motion::qconj(parent), fit.rotation(t, j));
-        }
+// A rigid loop's fit, frames [0, T] (frame T the next cycle's first), with the seam eased shut over
+// the cycle: local rotations and the root's height (and in place its xz) move by t/T of the step
+// from frame T back to frame 0.
+void close_seam(motion::RigidFit& fit, bool in_place) {
+    const auto& sk = motion::t2m_skeleton();
+    const int T = fit.n_frames - 1, J = fit.n_joints;
+    std::vector<Quat> local = motion::local_rotations(fit, sk);
+    auto L                  = [&](int t, int j) -> Quat& { return local[static_cast<size_t>(t) * J + j]; };
     std::vector<Quat> delta(J);
     for (int j = 0; j < J; ++j) delta[j] = motion::qmul(L(0, j), motion::qconj(L(T, j)));
     Vec3 root_step = fit.root[0] - fit.root[T];
     if (!in_place) root_step.x = root_step.z = 0;  // the travel per cycle is the loop's, not a seam
     for (int t = 1; t <= T; ++t) {
         const double w = static_cast<double>(t) / T;
-        for (int j = 0; j < J; ++j) {
-            L(t, j)            = motion::qnormalize(motion::qmul(qslerp_identity(delta[j], w), L(t, j)));
-            const Quat parent  = j == 0 ? Quat{} : fit.rotation(t, sk.parents[j]);
-            fit.rotation(t, j) = motion::qnormalize(motion::qmul(parent, L(t, j)));
-        }
+        for (int j = 0; j < J; ++j)
+            L(t, j) = motion::qnormalize(motion::qmul(qslerp_identity(delta[j], w), L(t, j)));
         fit.root[t] += root_step * w;
     }
-    return motion::forward_kinematics(fit, sk);
+    motion::set_local_rotations(fit, local, sk);
 }
 
 // The same seam closed on positions (the reference the feet follow): each joint moves by t/T of
@@ -70,23 +61,17 @@ JointPositions close_seam_positions(const JointPositions& raw, bool in_place) {
 // (`passes` of a [1, 2, 1] / 4 filter, the first and last frames kept): the recovered joints carry
 // per-frame noise of their own, which a rigid chain adds up towards the hands (a walk's wrist jerk
 // 0.019 recovered, 0.025 fitted) and which legs reaching for pinned feet turn into a trembling knee.
-JointPositions smooth_rigid(const JointPositions& raw, int passes) {
+motion::RigidFit smooth_rigid(const JointPositions& raw, int passes) {
     const auto& sk       = motion::t2m_skeleton();
     motion::RigidFit fit = motion::fit_rigid_skeleton(raw, sk);
     const int T = fit.n_frames, J = fit.n_joints;
-    if (passes <= 0 || T < 3) return motion::forward_kinematics(fit, sk);
-    std::vector<Quat> local(static_cast<size_t>(T) * J);
-    auto L = [&](int t, int j) -> Quat& { return local[static_cast<size_t>(t) * J + j]; };
-    for (int t = 0; t < T; ++t)
-        for (int j = 0; j < J; ++j) {
-            const Quat parent = j == 0 ? Quat{} : fit.rotation(t, sk.parents[j]);
-            L(t, j)           = motion::qmul(motion::qconj(parent), fit.rotation(t, j));
-        }
+    if (passes <= 0 || T < 3) return fit;
+    std::vector<Quat> local = motion::local_rotations(fit, sk);
     // One hemisphere per joint along time, so that neighbours average the short way.
     for (int j = 0; j < J; ++j)
         for (int t = 1; t < T; ++t) {
-            const Quat& a = L(t - 1, j);
-            Quat& b       = L(t, j);
+            const Quat& a = local[static_cast<size_t>(t - 1) * J + j];
+            Quat& b       = local[static_cast<size_t>(t) * J + j];
             if (a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z < 0) b = {-b.w, -b.x, -b.y, -b.z};
         }
     for (int pass = 0; pass < passes; ++pass) {
@@ -97,18 +82,15 @@ JointPositions smooth_rigid(const JointPositions& raw, int passes) {
                 const Quat& a = q[static_cast<size_t>(t - 1) * J + j];
                 const Quat& b = q[static_cast<size_t>(t) * J + j];
                 const Quat& c = q[static_cast<size_t>(t + 1) * J + j];
-                L(t, j)       = motion::qnormalize({(a.w + 2 * b.w + c.w) / 4, (a.x + 2 * b.x + c.x) / 4,
-                                                    (a.y + 2 * b.y + c.y) / 4, (a.z + 2 * b.z + c.z) / 4});
+                local[static_cast<size_t>(t) * J + j] =
+                    motion::qnormalize({(a.w + 2 * b.w + c.w) / 4, (a.x + 2 * b.x + c.x) / 4,
+                                        (a.y + 2 * b.y + c.y) / 4, (a.z + 2 * b.z + c.z) / 4});
             }
             fit.root[t] = (r[t - 1] + r[t] * 2 + r[t + 1]) * 0.25;
         }
     }
-    for (int t = 0; t < T; ++t)
-        for (int j = 0; j < J; ++j) {
-            const Quat parent  = j == 0 ? Quat{} : fit.rotation(t, sk.parents[j]);
-            fit.rotation(t, j) = motion::qnormalize(motion::qmul(parent, L(t, j)));
-        }
-    return motion::forward_kinematics(fit, sk);
+    motion::set_local_rotations(fit, local, sk);
+    return fit;
 }
 
 }  // namespace
@@ -121,7 +103,7 @@ CleanedMotion clean_motion(const JointPositions& raw, const motion::FeatureFrame
     CleanedMotion out;
     out.contacts = clean_contacts(features, fps, o.contacts);
     if (raw.n_frames == 0) return out;
-    const JointPositions rigid = smooth_rigid(raw, o.smoothing_passes);
+    const JointPositions rigid = motion::forward_kinematics(smooth_rigid(raw, o.smoothing_passes), sk);
     const LockedFeet locked    = lock_feet(rigid, out.contacts, fps, o.locking, &raw);
     if (!motion::has_rigid_fit(locked.joints, sk)) {
         // Degenerate legs (an untrained model's folded bones): the rigid motion, nothing pinned.
@@ -142,7 +124,9 @@ CleanedMotion clean_loop(const JointPositions& raw, const motion::FeatureFrames&
              raw.n_frames, features.n_frames);
     const auto& sk = motion::t2m_skeleton();
     const int T = raw.n_frames - 1, J = raw.n_joints;
-    const JointPositions closed     = close_seam(smooth_rigid(raw, o.smoothing_passes), in_place);
+    motion::RigidFit fit = smooth_rigid(raw, o.smoothing_passes);
+    close_seam(fit, in_place);
+    const JointPositions closed     = motion::forward_kinematics(fit, sk);
     const JointPositions closed_raw = close_seam_positions(raw, in_place);
     const Vec3 travel               = closed.at(T, 0) - closed.at(0, 0);  // per cycle, xz only
     const Vec3 drift{travel.x, 0, travel.z};
