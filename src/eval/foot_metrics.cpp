@@ -4,11 +4,14 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "motion/hml_skeleton.h"
 
 namespace phasefusion::eval {
 namespace {
 
-constexpr int kFootJoints[4] = {7, 10, 8, 11};  // the contact channels' joints, in their order
+// The contact channels' joints in their order: the skeleton's fid_l then fid_r (ankle, toe).
+const int kFootJoints[4] = {motion::t2m_skeleton().fid_l[0], motion::t2m_skeleton().fid_l[1],
+                            motion::t2m_skeleton().fid_r[0], motion::t2m_skeleton().fid_r[1]};
 
 void check_smpl(const motion::JointPositions& joints) {
     PF_EXPECT_INPUT(joints.n_joints == 22 && joints.n_frames >= 1, (Where{"", 0, "joints"}),

@@ -42,6 +42,17 @@ struct JoinRow {
     std::vector<double> skating_window, skating_whole;
     // The clean-up's measures (eval/foot_metrics.h), contacts as the features say.
     std::vector<double> contact_speed, bone_spread, below;
+
+    // A row with nothing measured yet, joins over a `window`-frame jerk window.
+    static JoinRow of(std::string name, int blend, bool join_pose, double pose_guidance, int window) {
+        JoinRow r;
+        r.name          = std::move(name);
+        r.blend         = blend;
+        r.join_pose     = join_pose;
+        r.pose_guidance = pose_guidance;
+        r.joins         = JoinSet(window);
+        return r;
+    }
 };
 
 void measure(JoinRow& row, const FeatureFrames& features, const JointPositions& joints, int join,
@@ -118,7 +129,7 @@ json evaluate_transitions(const model::TextToMotion& gen, const phase::PhaseCode
     // Real joins: the middle of each take long enough for the jerk window (and, for the PAE column,
     // its window; shorter takes have no PAE entry).
     std::vector<JointPositions> long_enough;
-    JoinRow real_row{"real", 0, false, -1, JoinSet(W), {}, {}, {}, {}, {}, {}};
+    JoinRow real_row = JoinRow::of("real", 0, false, -1, W);
     for (size_t i = 0; i < real.joints.size(); ++i) {
         const auto& j = real.joints[i];
         if (j.n_frames < W + 4) continue;
@@ -129,47 +140,17 @@ json evaluate_transitions(const model::TextToMotion& gen, const phase::PhaseCode
     const double gt_level = real_joins(long_enough, W).jerk_level;
 
     std::vector<JoinRow> ways = {
-        {"cut, no start pose", 0, false, -1, JoinSet(W), {}, {}, {}, {}, {}, {}},
-        {"cut, start pose (paper's guidance)", 0, true, -1, JoinSet(W), {}, {}, {}, {}, {}, {}},
-        {fmt::format("blend {}, no start pose", model::kDefaultBlendFrames),
-         model::kDefaultBlendFrames,
-         false,
-         -1,
-         JoinSet(W),
-         {},
-         {},
-         {},
-         {},
-         {},
-         {}},
-        {fmt::format("blend {}, start pose, pose guidance {:g} (default)", model::kDefaultBlendFrames,
-                     model::kDefaultPoseGuidance),
-         model::kDefaultBlendFrames,
-         true,
-         model::kDefaultPoseGuidance,
-         JoinSet(W),
-         {},
-         {},
-         {},
-         {},
-         {},
-         {}}};
+        JoinRow::of("cut, no start pose", 0, false, -1, W),
+        JoinRow::of("cut, start pose (paper's guidance)", 0, true, -1, W),
+        JoinRow::of(fmt::format("blend {}, no start pose", model::kDefaultBlendFrames),
+                    model::kDefaultBlendFrames, false, -1, W),
+        JoinRow::of(fmt::format("blend {}, start pose, pose guidance {:g} (default)",
+                                model::kDefaultBlendFrames, model::kDefaultPoseGuidance),
+                    model::kDefaultBlendFrames, true, model::kDefaultPoseGuidance, W)};
     // The same motion before the clean-up, measured beside each way (its "raw" entry).
     std::vector<JoinRow> raw_ways;
-    for (const auto& way : ways) {
-        JoinRow r{way.name + " (raw)",
-                  way.blend,
-                  way.join_pose,
-                  way.pose_guidance,
-                  JoinSet(W),
-                  {},
-                  {},
-                  {},
-                  {},
-                  {},
-                  {}};
-        raw_ways.push_back(std::move(r));
-    }
+    for (const auto& way : ways)
+        raw_ways.push_back(JoinRow::of(way.name + " (raw)", way.blend, way.join_pose, way.pose_guidance, W));
     const int n = o.segment_frames;
     for (size_t p = 0; p < pairs.size(); ++p)
         for (size_t k = 0; k < ways.size(); ++k) {

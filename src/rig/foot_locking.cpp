@@ -1,9 +1,11 @@
 #include "rig/foot_locking.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/error.h"
+#include "motion/hml_skeleton.h"
 #include "rig/two_bone_ik.h"
 
 namespace phasefusion::rig {
@@ -16,7 +18,16 @@ struct Leg {
     int hip, knee, ankle, toe;
     int ankle_channel, toe_channel;
 };
-constexpr Leg kLegs[2] = {{1, 4, 7, 10, kLeftAnkle, kLeftToe}, {2, 5, 8, 11, kRightAnkle, kRightToe}};
+
+// The legs from the skeleton's foot-contact joints (HumanML3D's fid_l, fid_r: ankle, toe) and
+// their parents, in the contact channels' order.
+Leg leg_of(const motion::HmlSkeleton& sk, const std::array<int, 2>& foot, int ankle_channel,
+           int toe_channel) {
+    const int knee = sk.parents[foot[0]];
+    return {sk.parents[knee], knee, foot[0], foot[1], ankle_channel, toe_channel};
+}
+const Leg kLegs[2] = {leg_of(motion::t2m_skeleton(), motion::t2m_skeleton().fid_l, kLeftAnkle, kLeftToe),
+                      leg_of(motion::t2m_skeleton(), motion::t2m_skeleton().fid_r, kRightAnkle, kRightToe)};
 
 // One joint of a foot pinned at one point over frames [first, end).
 struct Pin {
