@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,7 @@
 #include "infer/phase_sampler.h"
 #include "infer/weights.h"
 #include "io/bundle_file.h"
+#include "model/infer_backend.h"
 #include "model/model_file.h"
 #include "model/text_to_motion.h"
 
@@ -74,6 +77,68 @@ TEST(ScheduleTable, MatchesTheGoldenCoefficients) {
     EXPECT_NEAR(l.betas[0], 1e-4, 1e-15);
     EXPECT_NEAR(l.alphas_cumprod[999], 4.0358297653756754e-05, 1e-12);
     for (int n = 1; n < 1000; ++n) EXPECT_LT(c.alphas_cumprod[n], c.alphas_cumprod[n - 1]);
+}
+
+// The whole table against the formulas evaluated again here in long double (improved-diffusion's
+// get_named_beta_schedule, betas_for_alpha_bar with max_beta 0.999, and q_posterior's coefficients),
+// at every index. The double table may differ from exact only by its own rounding: 1 - alpha_bar
+// near n = 0 and the cosine betas (1 - a ratio near 1) cancel about 5 digits, and the running
+// product adds an ulp a step, so a relative 1e-10 is far above rounding and far below any wrong
+// index, offset or formula.
+TEST(ScheduleTable, EveryIndexMatchesALongDoubleComputation) {
+    using LD       = long double;
+    const LD kPi   = 3.141592653589793238462643383279502884L;
+    auto alpha_bar = [&](LD u) {
+        const LD c = std::cos((u + 0.008L) / (1 + 0.008L) * kPi / 2);
+        return c * c;
+    };
+    double worst = 0;
+    for (auto kind : {diffusion::ScheduleKind::Cosine, diffusion::ScheduleKind::Linear})
+        for (int n : {1000, 100, 50}) {  // linear: fewer than 50 steps push beta past 1
+            const auto t = ScheduleTable::make(kind, n);
+            ASSERT_EQ(t.n_steps(), n);
+            std::vector<LD> beta(n), ab(n), prev(n), var(n);
+            for (int i = 0; i < n; ++i) {
+                if (kind == diffusion::ScheduleKind::Linear) {
+                    const LD scale = 1000.0L / n, lo = scale * 1e-4L, hi = scale * 0.02L;
+                    beta[i] = lo + (hi - lo) * i / (n - 1);
+                } else {
+                    beta[i] = std::min(1 - alpha_bar(LD(i + 1) / n) / alpha_bar(LD(i) / n), 0.999L);
+                }
+            }
+            LD prod = 1;
+            for (int i = 0; i < n; ++i) {
+                prev[i] = prod;
+                prod *= 1 - beta[i];
+                ab[i]  = prod;
+                var[i] = beta[i] * (1 - prev[i]) / (1 - ab[i]);
+            }
+            auto expect_close = [&](double got, LD want, const char* name, int i) {
+                if (want == 0) {  // posterior_mean_coef2[0]: 1 - alpha_bar_prev is exactly 0
+                    EXPECT_EQ(got, 0.0) << name << "[" << i << "] of " << n << " steps";
+                    return;
+                }
+                const double rel = static_cast<double>(std::abs((LD(got) - want) / want));
+                worst            = std::max(worst, rel);
+                EXPECT_LT(rel, 1e-10) << name << "[" << i << "] of " << n << " steps: " << got << " vs "
+                                      << static_cast<double>(want);
+            };
+            for (int i = 0; i < n; ++i) {
+                expect_close(t.betas[i], beta[i], "betas", i);
+                expect_close(t.alphas_cumprod[i], ab[i], "alphas_cumprod", i);
+                expect_close(t.posterior_mean_coef1[i], beta[i] * std::sqrt(prev[i]) / (1 - ab[i]),
+                             "posterior_mean_coef1", i);
+                expect_close(t.posterior_mean_coef2[i], (1 - prev[i]) * std::sqrt(1 - beta[i]) / (1 - ab[i]),
+                             "posterior_mean_coef2", i);
+                // The log variance, clipped: index 0 (variance 0) takes index 1's.
+                const LD lv = std::log(i == 0 ? var[1] : var[i]);
+                const double abs_err =
+                    std::abs(static_cast<double>(LD(t.posterior_log_variance_clipped[i]) - lv));
+                EXPECT_LT(abs_err, 1e-10 * std::max<double>(1.0, std::abs(static_cast<double>(lv))))
+                    << "posterior_log_variance_clipped[" << i << "] of " << n << " steps";
+            }
+        }
+    std::cout << "[ schedule ] worst relative error against long double: " << worst << "\n";
 }
 
 // A direct replicate-padded convolution, [C, T] channel-major as torch's Conv1d, for reference.
@@ -281,20 +346,68 @@ TEST(InferTextToMotion, BundledModelIsDeterministicPerSeed) {
     EXPECT_NE(gen.generate(q).joints.xyz, a.joints.xyz);
 }
 
+// The torch-free backend, counting the signal rows the decoder is given (the pipeline's decode pass
+// and the short decodes of a join's pose alike).
+class CountingBackend : public model::GenerationBackend {
+  public:
+    explicit CountingBackend(std::unique_ptr<model::GenerationBackend> inner) : inner_(std::move(inner)) {}
+    int n_phases() const override { return inner_->n_phases(); }
+    int feature_dim() const override { return inner_->feature_dim(); }
+    int signal_channels() const override { return inner_->signal_channels(); }
+    int diffusion_steps() const override { return inner_->diffusion_steps(); }
+    std::string text_encoder() const override { return inner_->text_encoder(); }
+    const text::WordVocabulary* vocabulary() const override { return inner_->vocabulary(); }
+    void set_threads(int n) const override { inner_->set_threads(n); }
+    std::vector<float> text_feature(const std::string& text) const override {
+        return inner_->text_feature(text);
+    }
+    Timing predict_timing(const std::string& text) const override { return inner_->predict_timing(text); }
+    std::vector<float> sample_phase_params(const std::string& text, const std::vector<float>& raw_pose,
+                                           const SamplingOptions& options) const override {
+        return inner_->sample_phase_params(text, raw_pose, options);
+    }
+    std::vector<float> signal(const std::vector<float>& X, const std::vector<float>& k,
+                              const std::vector<uint8_t>& periodic, int G, int T) const override {
+        return inner_->signal(X, k, periodic, G, T);
+    }
+    std::vector<float> decode_signal(const std::vector<float>& signal, int G, int T) const override {
+        rows_decoded += static_cast<long>(G) * T;
+        return inner_->decode_signal(signal, G, T);
+    }
+    int receptive_radius() const override { return inner_->receptive_radius(); }
+
+    mutable long rows_decoded = 0;
+
+  private:
+    std::unique_ptr<model::GenerationBackend> inner_;
+};
+
 // Decoding one cycle of each periodic stretch (compose/repeat_plan.h) against decoding every row,
 // on the bundled model: a 98 s walk, three segments at 30 fps (interleaved sub-grids, joins), a
-// loop (its period is whole only by chance: then it is decoded in full). Both read the same
-// signal; they differ only where float k at t and t + P rounds apart.
+// loop of whole cycles. Both read the same signal; they differ only where float k at t and t + P
+// rounds apart. Each must also decode fewer rows, or "once" would be "every row" by another name.
 TEST(InferTextToMotion, RepeatedCyclesMatchDecodingEveryRow) {
-    auto gen     = model::TextToMotion::load(bundled_model());
-    auto compare = [&](model::GenerateRequest q, const char* what) -> model::GeneratedMotion {
-        q.threads          = 1;
-        q.decode_every_row = true;
-        const auto every   = gen.generate(q);
-        q.decode_every_row = false;
-        const auto once    = gen.generate(q);
+    auto backend             = std::make_unique<CountingBackend>(model::InferBackend::load(bundled_model()));
+    CountingBackend& counter = *backend;
+    auto gen                 = model::TextToMotion::from_backend(std::move(backend), bundled_model());
+    struct Decoded {
+        model::GeneratedMotion once;
+        long rows_once = 0, rows_every = 0;
+    };
+    auto compare = [&](model::GenerateRequest q, const char* what) -> Decoded {
+        Decoded d;
+        q.threads            = 1;
+        q.decode_every_row   = true;
+        counter.rows_decoded = 0;
+        const auto every     = gen.generate(q);
+        d.rows_every         = counter.rows_decoded;
+        q.decode_every_row   = false;
+        counter.rows_decoded = 0;
+        d.once               = gen.generate(q);
+        d.rows_once          = counter.rows_decoded;
+        const auto& once     = d.once;
         EXPECT_EQ(once.features.values.size(), every.features.values.size()) << what;
-        if (once.features.values.size() != every.features.values.size()) return once;
+        if (once.features.values.size() != every.features.values.size()) return d;
         double fe = 0, je = 0;
         for (size_t i = 0; i < once.features.values.size(); ++i)
             fe = std::max(fe, double(std::abs(once.features.values[i] - every.features.values[i])));
@@ -304,10 +417,16 @@ TEST(InferTextToMotion, RepeatedCyclesMatchDecodingEveryRow) {
         // Metres. The root is the sum of every frame's increment: 98 s of walking drifts 2.5 mm
         // (float k near 50 cycles is 4e-6 coarse on the every-row side).
         EXPECT_LT(je, 5e-3) << what;
-        return once;
+        EXPECT_LT(d.rows_once, d.rows_every) << what;
+        std::cout << "[ repeats ] " << what << ": " << d.rows_once << " of " << d.rows_every
+                  << " rows decoded\n";
+        return d;
     };
-    auto walk    = model::GenerateRequest::single("a person walks forward", 1960, 2);
-    const auto w = compare(walk, "1960 frames");
+    auto walk     = model::GenerateRequest::single("a person walks forward", 1960, 2);
+    const auto d  = compare(walk, "1960 frames");
+    const auto& w = d.once;
+    // About 54 cycles of 36 frames: one is decoded (and its neighbours' edges), not all of them.
+    EXPECT_LT(d.rows_once * 5, d.rows_every) << d.rows_once << " of " << d.rows_every;
     // The stretch does repeat: a pose two cycles apart is the same, bit for bit, in the middle.
     const int P = static_cast<int>(w.segments[0].grid.period);
     ASSERT_EQ(P, w.segments[0].grid.period);
@@ -324,9 +443,15 @@ TEST(InferTextToMotion, RepeatedCyclesMatchDecodingEveryRow) {
         three.segments.push_back(s);
     }
     compare(three, "three segments at 30 fps");
-    auto loop = model::GenerateRequest::single("a person walks forward", 800, 7);
-    loop.loop = true;
-    compare(loop, "a loop");
+    // A loop's period is its length over its cycles: 800 frames of a 40-frame period at 20 fps are
+    // 20 whole cycles of 40 whole rows, so its cycles repeat row for row.
+    auto loop    = model::GenerateRequest::single("a person walks forward", 800, 7);
+    loop.loop    = true;
+    loop.period  = 40;
+    const auto l = compare(loop, "a loop");
+    EXPECT_EQ(l.once.loop_cycles, 20);
+    EXPECT_EQ(l.once.segments[0].grid.period, 40.0);
+    EXPECT_LT(l.rows_once * 3, l.rows_every) << l.rows_once << " of " << l.rows_every;
 }
 
 }  // namespace
