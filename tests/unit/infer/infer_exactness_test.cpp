@@ -10,9 +10,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <iostream>
 
 #include "diffusion/diffusion_model.h"
+#include "diffusion/noise_schedule.h"
 #include "infer/normal_rng.h"
+#include "infer/phase_sampler.h"
+#include "io/npy.h"
 #include "model/infer_backend.h"
 #include "model/model_file.h"
 #include "model/text_to_motion.h"
@@ -180,6 +185,25 @@ void expect_requests_agree(const std::filesystem::path& path, int steps) {
     EXPECT_LT(je * 1000, 1.0) << "joints, mm";
 }
 
+// infer/phase_sampler.h promises that its table and diffusion::NoiseSchedule agree to the last bit
+// (the same double arithmetic in the same order), at every index of every table the samplers read.
+TEST(InferExactness, ScheduleTablesAgreeBitForBit) {
+    for (auto kind : {diffusion::ScheduleKind::Cosine, diffusion::ScheduleKind::Linear})
+        for (int n : {1000, 100, 50}) {
+            const auto t = infer::ScheduleTable::make(kind, n);
+            const diffusion::NoiseSchedule s(kind, n);
+            ASSERT_EQ(t.n_steps(), s.n_steps());
+            for (int i = 0; i < n; ++i) {
+                EXPECT_EQ(t.betas[i], s.betas()[i]) << i << " of " << n;
+                EXPECT_EQ(t.alphas_cumprod[i], s.alphas_cumprod()[i]) << i << " of " << n;
+                EXPECT_EQ(t.posterior_mean_coef1[i], s.posterior_mean_coef1()[i]) << i << " of " << n;
+                EXPECT_EQ(t.posterior_mean_coef2[i], s.posterior_mean_coef2()[i]) << i << " of " << n;
+                EXPECT_EQ(t.posterior_log_variance_clipped[i], s.posterior_log_variance_clipped()[i])
+                    << i << " of " << n;
+            }
+        }
+}
+
 TEST(InferExactness, TinyModelBuiltHere) {
     test::TempDir dir;
     const auto p = make_tiny_model(dir.path());
@@ -193,6 +217,53 @@ TEST(InferExactness, TinyModelBuiltHere) {
               1e-3)
         << "phase parameters, DDPM";
     expect_requests_agree(p, 20);
+}
+
+// Golden joints (tests/fixtures/two_segment_30fps/README.md has the command that wrote them): a
+// walk then a run at 30 fps, blended over 30 frames, seeds 5 and 6, 10 DDIM steps, no clean-up.
+// Both backends must reproduce the file, not only each other. Tolerance 1e-4 m (0.1 mm) on every
+// coordinate: on the machine that wrote the file the torch-free runtime is off by 1e-6 m (the file
+// is float32) and libtorch by 5e-6 m; another CPU or BLAS rounds differently, while a wrong join,
+// window, lattice or repetition moves joints by millimetres or more (pose guidance 0.49 instead of
+// 0.5 moves one by 65 mm).
+TEST(InferExactness, BundledModelMatchesGoldenJoints) {
+    const auto golden_path =
+        std::filesystem::path(PF_SOURCE_DIR) / "tests/fixtures/two_segment_30fps/joints.npy";
+    ASSERT_TRUE(std::filesystem::exists(golden_path)) << "the golden joints are missing: " << golden_path;
+    const auto golden = io::read_npy_shaped(golden_path, {420, 22, 3}, "golden joints");
+    const auto p      = default_model_path();
+    ASSERT_TRUE(std::filesystem::exists(p)) << "the bundled model is missing: " << p;
+    GenerateRequest q = GenerateRequest::single("a person walks forward", 240, 5);
+    q.segments.push_back(PromptSegment::of("a person runs in a circle", 180, 6));
+    q.fps          = 30;
+    q.blend_frames = 30;
+    q.steps        = 10;
+    q.threads      = 1;
+    q.cleanup      = false;
+    for (const bool torch_backend : {false, true}) {
+        const char* name = torch_backend ? "libtorch" : "torch-free";
+        auto gen         = torch_backend ? TextToMotion::load_torch(p) : TextToMotion::load(p);
+        const auto m     = gen.generate(q);
+        ASSERT_EQ(m.joints.n_frames, 420) << name;
+        ASSERT_EQ(m.joints.xyz.size(), golden.values.size()) << name;
+        ASSERT_EQ(m.segments.size(), 2u) << name;
+        EXPECT_EQ(m.segments[1].start_frame, 240) << name;
+        EXPECT_EQ(m.segments[1].blend_frames, 30) << name;
+        double worst     = 0;
+        size_t first_bad = golden.values.size();
+        for (size_t i = 0; i < golden.values.size(); ++i) {
+            const double e = std::abs(m.joints.xyz[i] - golden.values[i]);
+            worst          = std::max(worst, e);
+            if (e > 1e-4 && first_bad == golden.values.size()) first_bad = i;
+        }
+        std::cout << "[ golden ] " << name << ": max |joint - golden| = " << worst << " m\n";
+        if (first_bad < golden.values.size()) {
+            const size_t frame = first_bad / 66, joint = first_bad / 3 % 22, axis = first_bad % 3;
+            ADD_FAILURE() << name << ": frame " << frame << ", joint " << joint << ", axis "
+                          << "xyz"[axis] << ": " << m.joints.xyz[first_bad] << " vs golden "
+                          << golden.values[first_bad] << " (max error " << worst << " m, tolerance 1e-4 m)";
+        }
+    }
 }
 
 TEST(InferExactness, BundledModel) {
