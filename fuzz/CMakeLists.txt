@@ -40,3 +40,7 @@ pf_fuzz_target(config ${PROJECT_SOURCE_DIR}/src/phase/pae_config.cpp
 pf_fuzz_target(tokenizer LIBS pf_text_tokenizer)
 target_compile_definitions(fuzz_tokenizer PRIVATE
                            PF_CLIP_VOCAB="${PF_SHARED_DIR}/data/clip/bpe_simple_vocab_16e6.txt.gz")
+# Timeline files (generate --timeline) and the POST /v1/generate body. pf_serve would bring
+# cpp-httplib and pf_generate; the request parser itself needs only pf_compose (and headers).
+pf_fuzz_target(timeline LIBS pf_compose)
+pf_fuzz_target(generate ${PROJECT_SOURCE_DIR}/src/serve/api_request.cpp LIBS pf_compose)

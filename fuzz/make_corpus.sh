@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the seed corpora for the fuzz targets under BUILD/corpus/<target> (default BUILD:
-# build-fuzz beside this folder's parent), from ../shared/data and ../shared/golden plus small
-# hand-made cases. Everything lands in the (git-ignored) build folder: never commit copies of
+# build-fuzz beside this folder's parent), from ../shared/data and ../shared/golden, the JSON
+# examples in docs/ (timeline files, POST /v1/generate bodies) and small hand-made cases. Everything lands in the (git-ignored) build folder: never commit copies of
 # ../shared data.
 #
 #   fuzz/make_corpus.sh [BUILD_DIR]        SHARED=/path/to/shared overrides ../shared
@@ -15,7 +15,7 @@ out=$build/corpus
 [[ -d $shared/data ]] || { echo "make_corpus.sh: no $shared/data (set SHARED=...)" >&2; exit 2; }
 
 rm -rf "$out"
-mkdir -p "$out"/{bvh,npy,texts,tsv,rigmap,bundle,config,tokenizer}
+mkdir -p "$out"/{bvh,npy,texts,tsv,rigmap,bundle,config,tokenizer,timeline,generate}
 
 # --- bvh: real files cut to a few frames, then hand-made edge cases -------------------------------
 # cut_bvh IN FRAMES OUT: the HIERARCHY as is, 'Frames: FRAMES', the Frame Time line, FRAMES lines.
@@ -291,6 +291,85 @@ extra = {
 for name, data in extra.items():
     with open(f"{dst}/{name}.txt", "wb") as out:
         out.write(data)
+EOF
+
+# --- timeline and generate: the JSON examples in the docs, then variants and edge cases ----------
+# The ```json blocks of the "Timeline files" section of docs/formats.md are timeline seeds, those of
+# the "POST /v1/generate" section of docs/serve.md generate seeds; each is also rewritten into the
+# other format (segments <-> prompts), so both targets start from both examples.
+python3 - "$root/docs" "$out" <<'EOF'
+import json, re, sys
+docs, out = sys.argv[1], sys.argv[2]
+
+def json_blocks(path, heading):
+    # The ```json blocks under the first heading containing `heading`, up to the next heading of
+    # the same or a higher level.
+    blocks, level, cur = [], None, None
+    for line in open(path, encoding="utf-8").read().split("\n"):
+        m = re.match(r"(#+) ", line)
+        if cur is None and m:
+            if level is not None and len(m.group(1)) <= level:
+                break
+            if level is None and heading in line:
+                level = len(m.group(1))
+            continue
+        if level is None:
+            continue
+        if cur is None and line.strip() == "```json":
+            cur = []
+        elif cur is not None and line.strip() == "```":
+            blocks.append("\n".join(cur) + "\n")
+            cur = None
+        elif cur is not None:
+            cur.append(line)
+    if not blocks:
+        sys.exit(f"make_corpus.sh: no ```json block under '{heading}' in {path}")
+    return blocks
+
+def write(target, name, text):
+    with open(f"{out}/{target}/{name}.json", "w", encoding="utf-8") as f:
+        f.write(text)
+
+for i, text in enumerate(json_blocks(f"{docs}/formats.md", "Timeline files")):
+    write("timeline", f"formats_md_{i}", text)
+    t = json.loads(text)
+    t["prompts"] = t.pop("segments")
+    write("generate", f"from_formats_md_{i}", json.dumps(t) + "\n")
+for i, text in enumerate(json_blocks(f"{docs}/serve.md", "POST /v1/generate")):
+    write("generate", f"serve_md_{i}", text)
+    b = json.loads(text)
+    for k in ("steps", "sampler", "eta", "pose_guidance", "format"):  # the request's own keys
+        b.pop(k, None)
+    b["segments"] = b.pop("prompts")
+    write("timeline", f"from_serve_md_{i}", json.dumps(b) + "\n")
+
+# Hand-made, in both formats: the limits' edges, every flag, a mix without weight, non-ASCII text.
+hand = {
+    "minimal": {"segments": [{"text": "a person walks", "seconds": 1}]},
+    "loop_in_place": {"loop": True, "in_place": True, "cleanup": False, "fps": 240, "tempo": 0.5,
+                      "segments": [{"text": "a person jogs in place", "frames": 72000,
+                                    "seed": 4611686018427387904}]},
+    "mix_edges": {"seed": 0, "guidance": 0, "blend_frames": 0, "tempo": 2,
+                  "segments": [{"text": "  walks  ", "seconds": 3600, "mix": {"text": "x"}},
+                               {"text": "caf\u00e9 \u6b69\u304f \U0001f600", "frames": 1, "blend_frames": 200,
+                                "guidance": 20, "mix": {"text": "b", "weight": 1}}]},
+}
+for name, t in hand.items():
+    write("timeline", name, json.dumps(t, ensure_ascii=False) + "\n")
+    g = dict(t)
+    g["prompts"] = g.pop("segments")
+    write("generate", name, json.dumps(g, ensure_ascii=False) + "\n")
+# The strict reader: a repeated key, integers as float literals, unknown keys near known ones,
+# escapes; and the request's own fields and defaults.
+write("timeline", "repeated_key", '{"segments": [{"text": "a", "seconds": 1, "seconds": 2}]}\n')
+write("timeline", "float_frames", '{"fps": 1e2, "segments": [{"text": "a", "frames": 6e1}]}\n')
+write("timeline", "typo_keys", '{"segmnts": [], "temp": 1, "segments": [{"txt": "a"}]}\n')
+write("timeline", "escapes", '{"segments": [{"text": "\\u00e9\\ud83d\\ude00\\n\\t\\"", "seconds": 0.05}]}\n')
+write("generate", "no_length", '{"prompts": [{"text": "a person waves"}], "format": "bvh", "steps": 100}\n')
+write("generate", "sampler_ddpm", '{"prompts": [{"text": "a"}, {"text": "b", "frames": 40}], "sampler": "ddpm"}\n')
+write("generate", "segments_key", '{"prompts": [{"text": "a"}], "segments": []}\n')
+write("generate", "limits", '{"prompts": [{"text": "a", "seconds": 60}, {"text": "b", "seconds": 60}], '
+      '"fps": 120, "eta": 1, "pose_guidance": 20, "format": "npy"}\n')
 EOF
 
 chmod -R u+w "$out"

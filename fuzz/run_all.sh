@@ -19,7 +19,7 @@ while getopts "r:t:" opt; do
 done
 shift $((OPTIND - 1))
 targets=("$@")
-[[ ${#targets[@]} -gt 0 ]] || targets=(npy tsv texts rigmap config bundle bvh tokenizer)
+[[ ${#targets[@]} -gt 0 ]] || targets=(npy tsv texts rigmap config bundle bvh tokenizer timeline generate)
 
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1}
 for t in "${targets[@]}"; do

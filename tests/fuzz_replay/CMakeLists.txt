@@ -30,6 +30,8 @@ pf_fuzz_replay(bundle LIBS pf_io)
 pf_fuzz_replay(config ${PROJECT_SOURCE_DIR}/src/phase/pae_config.cpp
                ${PROJECT_SOURCE_DIR}/src/diffusion/diffusion_config.cpp LIBS pf_phase_signal)
 pf_fuzz_replay(tokenizer LIBS pf_text_tokenizer)
+pf_fuzz_replay(timeline LIBS pf_compose)
+pf_fuzz_replay(generate ${PROJECT_SOURCE_DIR}/src/serve/api_request.cpp LIBS pf_compose)
 if(TARGET replay_tokenizer)
     target_compile_definitions(replay_tokenizer
                                PRIVATE PF_CLIP_VOCAB="${PF_SHARED_DIR}/data/clip/bpe_simple_vocab_16e6.txt.gz")
