@@ -20,6 +20,7 @@
 #include "io/npy.h"
 #include "model/infer_backend.h"
 #include "model/model_file.h"
+#include "model/sample_motion.h"
 #include "model/text_to_motion.h"
 #include "model/torch_backend.h"
 #include "phase/pae_model.h"
@@ -264,6 +265,48 @@ TEST(InferExactness, BundledModelMatchesGoldenJoints) {
                           << golden.values[first_bad] << " (max error " << worst << " m, tolerance 1e-4 m)";
         }
     }
+}
+
+// `phasefusion sample` on either runtime (model/sample_motion.h promises the same motion to float
+// tolerance): the same request gives the same period, the same number of denoiser calls and the same
+// features to 1e-5 (measured 3e-8; the next seed moves them by 7e-4 or more), with and without a
+// start pose, DDIM and DDPM, on the tiny model folder (sample_motion_torch reads folders only).
+void expect_samples_agree(const std::filesystem::path& model, bool ddpm, const char* what) {
+    SampleMotionRequest q;
+    q.text     = "a person walks forward";
+    q.n_frames = 90;
+    q.steps    = 10;
+    q.ddpm     = ddpm;
+    q.seed     = 11;
+    q.threads  = 1;
+    for (const bool with_pose : {false, true}) {
+        q.start_pose.clear();
+        if (with_pose) {
+            // The pose of frame 5 of a first sample: a raw feature frame the model could make.
+            const auto first = sample_motion(model, q);
+            q.start_pose.assign(first.features.row(5), first.features.row(5) + first.features.dim);
+        }
+        const auto a = sample_motion(model, q), b = sample_motion_torch(model, q);
+        EXPECT_EQ(a.period_frames, b.period_frames) << what;
+        EXPECT_EQ(a.n_calls, b.n_calls) << what;
+        ASSERT_EQ(a.features.n_frames, 90) << what;
+        ASSERT_EQ(b.features.n_frames, 90) << what;
+        const double e = max_abs(a.features.values, b.features.values);
+        std::cout << "[ sample ] " << what << (with_pose ? ", start pose" : "")
+                  << ": max |torch-free - libtorch| = " << e << "\n";
+        EXPECT_LT(e, 1e-5) << what << (with_pose ? ", start pose" : "");
+        // Not trivially equal: another seed is another motion.
+        auto other = q;
+        other.seed = 12;
+        EXPECT_GT(max_abs(a.features.values, sample_motion(model, other).features.values), 1e-4) << what;
+    }
+}
+
+TEST(InferExactness, SampleMotionOnBothRuntimes) {
+    test::TempDir dir;
+    const auto tiny = make_tiny_model(dir.path());
+    expect_samples_agree(tiny, false, "tiny model, DDIM");
+    expect_samples_agree(tiny, true, "tiny model, DDPM (100 steps)");
 }
 
 TEST(InferExactness, BundledModel) {
