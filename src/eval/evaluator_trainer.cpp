@@ -619,6 +619,7 @@ EvaluatorTrainSummary train_evaluator(const EvaluatorTrainOptions& o) {
             for (auto& p : phase::adam_moments<torch::optim::AdamParamState>(match_opt, match_params))
                 extra.push_back(p);
         e.save(checkpoint, json{{"checkpoint", training_json()}}.dump(), extra);
+        if (o.after_checkpoint) o.after_checkpoint(stage, step);
     };
     const double movement_budget = c.time_budget_s * c.movement_fraction;
     auto out_of_time             = [&](double budget) { return budget > 0 && now_s() >= budget; };

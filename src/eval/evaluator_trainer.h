@@ -22,6 +22,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "eval/guo_evaluator_config.h"
@@ -66,6 +67,9 @@ struct EvaluatorTrainOptions {
     std::string train_split = "train", val_split = "val", test_split = "test";
     bool restart = false;
     bool quiet   = false;
+    // Called after each checkpoint write with its stage (0 movement, 1 match, 2 done) and step. For
+    // tests: an exception thrown here stops the run as a kill right after that write would.
+    std::function<void(int stage, int step)> after_checkpoint;
 };
 
 // R-precision (top 1, 2, 3) of real motion against its captions in batches of `batch_size`
