@@ -34,9 +34,10 @@ struct GenerateFlags {
     std::vector<int> frames;
     std::vector<std::string> then, mix;
     std::vector<double> mix_weight;
-    long long seed = 0;
+    long long seed = static_cast<long long>(model::kDefaultSeed);
     int samples = 1, steps = model::kDefaultSteps, threads = 0, blend_frames = -1, start_frame = -1;
-    double guidance = 2.5, eta = 0, period = 0, fps = 20, tempo = 1;
+    double guidance = model::kDefaultGuidance, eta = 0, period = 0;
+    double fps = model::kDefaultFps, tempo = model::kDefaultTempo;
     bool loop = false, in_place = false, no_join_pose = false, no_progress = false, at_origin = false;
     bool no_cleanup = false, raw = false;
     double pose_guidance = model::kDefaultPoseGuidance;

@@ -1,4 +1,5 @@
 // `phasefusion serve`: the text-to-motion HTTP API and the viewer (docs/serve.md).
+#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -84,7 +85,7 @@ RunFn setup_serve(CLI::App& app) {
         std::fprintf(stdout, "listening on http://%s:%d\n", o.host.c_str(), port);
         std::fflush(stdout);
         // SIGINT/SIGTERM set a flag (core/cancel.h); this thread turns it into a graceful stop.
-        bool done = false;
+        std::atomic<bool> done{false};
         std::thread watcher([&] {
             while (!done && !cancel_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
             if (!done) {

@@ -14,10 +14,10 @@ inline constexpr double kDefaultSegmentSeconds = 9.8;
 // The settings of one `generate` run beside its prompts, already merged from wherever they came
 // from (flags over a timeline file's top level for the CLI, the JSON body for the server).
 struct GenerateSettings {
-    double fps           = 20;
-    double tempo         = 1;
-    uint64_t seed        = 0;
-    double guidance      = 2.5;
+    double fps           = kDefaultFps;
+    double tempo         = kDefaultTempo;
+    uint64_t seed        = kDefaultSeed;
+    double guidance      = kDefaultGuidance;
     int blend_frames     = -1;
     bool loop            = false;
     bool in_place        = false;

@@ -1,5 +1,7 @@
 #include "model/generation_output.h"
 
+#include <algorithm>
+
 #include "io/bvh_writer.h"
 #include "io/joints_to_bvh.h"
 #include "io/motion_json.h"
@@ -41,25 +43,29 @@ json generated_provenance_json(const GeneratedMotion& m, const GenerateRequest& 
     }
     const int frames  = m.joints.n_frames;
     const auto& first = q.segments.front();
-    json request      = {{"text", first.text},
-                         {"frames", frames},
-                         {"seconds", frames / q.fps},
-                         {"fps", q.fps},
-                         {"tempo", q.tempo},
-                         {"seed", first.seed},
-                         {"sampler", q.ddpm ? "ddpm" : "ddim"},
-                         {"steps", m.n_denoiser_calls},
-                         {"guidance", first.guidance},
-                         {"eta", q.eta},
-                         {"period_override", q.period},
-                         {"segments", req_segs},
-                         {"loop", q.loop},
-                         {"in_place", q.in_place},
-                         {"join_pose", q.join_pose},
-                         {"pose_guidance", q.pose_guidance},
-                         {"start_pose", src.start_pose},
-                         {"start_frame", src.start_frame},
-                         {"timeline", src.timeline}};
+    // Steps per sampling, what a replay passes back: DDPM always runs all of its schedule.
+    int n_samplings = 0;
+    for (const auto& s : q.segments) n_samplings += s.mix_text.empty() ? 1 : 2;
+    const int steps = q.ddpm ? m.n_denoiser_calls / std::max(1, n_samplings) : q.steps;
+    json request    = {{"text", first.text},
+                       {"frames", frames},
+                       {"seconds", frames / q.fps},
+                       {"fps", q.fps},
+                       {"tempo", q.tempo},
+                       {"seed", first.seed},
+                       {"sampler", q.ddpm ? "ddpm" : "ddim"},
+                       {"steps", steps},
+                       {"guidance", first.guidance},
+                       {"eta", q.eta},
+                       {"period_override", q.period},
+                       {"segments", req_segs},
+                       {"loop", q.loop},
+                       {"in_place", q.in_place},
+                       {"join_pose", q.join_pose},
+                       {"pose_guidance", q.pose_guidance},
+                       {"start_pose", src.start_pose},
+                       {"start_frame", src.start_frame},
+                       {"timeline", src.timeline}};
     if (q.loop) request["loop_cycles"] = m.loop_cycles;
     // Only when on, so that --no-cleanup writes what earlier builds wrote.
     if (!m.contacts.empty()) request["cleanup"] = true;

@@ -31,13 +31,19 @@ inline constexpr double kDefaultPoseGuidance = 0.5;
 // test split within their replication spread (docs/evaluation.md, "DDIM steps"); 10 keeps a margin
 // over the fewest that held, at a fifth of the paper's 50 steps' denoiser calls.
 inline constexpr int kDefaultSteps = 10;
+// What a request that says nothing gets, in every front end (`generate`, the server, its streams and
+// /v1/model's "defaults"): the model's own rate and tempo, the guidance the paper samples with, seed 0.
+inline constexpr double kDefaultFps      = 20;
+inline constexpr double kDefaultTempo    = 1;
+inline constexpr double kDefaultGuidance = 2.5;
+inline constexpr uint64_t kDefaultSeed   = 0;
 
 // One prompt of a request: its text, its length in output frames, and how it is sampled.
 struct PromptSegment {
     std::string text;
     int n_frames     = 196;  // at the request's fps
-    uint64_t seed    = 0;
-    double guidance  = 2.5;
+    uint64_t seed    = kDefaultSeed;
+    double guidance  = kDefaultGuidance;
     int blend_frames = -1;  // the join into this segment, output frames; -1: the request's
     // Paper fig. 3: blend this prompt's phase parameters with another's (compose/phase_mix.h).
     std::string mix_text;
@@ -69,8 +75,8 @@ struct PromptSegment {
 // prompt, for any length.
 struct GenerateRequest {
     std::vector<PromptSegment> segments;  // at least one, played in order
-    double fps   = 20;                    // [1, 240]
-    double tempo = 1;                     // [0.5, 2]
+    double fps   = kDefaultFps;           // [1, 240]
+    double tempo = kDefaultTempo;         // [0.5, 2]
     // A whole number of cycles whose last frame flows into the first: no ramps, the mean yaw change
     // removed (constant drift); in_place also removes the root's xz motion and yaw. One segment only.
     bool loop     = false;

@@ -1,7 +1,8 @@
 # `phasefusion serve`: the HTTP API (docs/serve.md) on cpp-httplib (Debian's libcpp-httplib-dev).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-add_library(pf_serve STATIC api_request.cpp api_server.cpp http_error.cpp job_queue.cpp motion_stream.cpp
-                            server_metrics.cpp static_files.cpp stream_registry.cpp)
-target_link_libraries(pf_serve PUBLIC pf_generate PRIVATE PkgConfig::CPP_HTTPLIB Threads::Threads)
+add_library(pf_serve STATIC api_request.cpp api_server.cpp connection_gate.cpp gated_http_server.cpp
+                            generation_worker.cpp http_error.cpp job_queue.cpp motion_stream.cpp
+                            server_metrics.cpp static_files.cpp stream_registry.cpp work_budget.cpp)
+target_link_libraries(pf_serve PUBLIC pf_generate PkgConfig::CPP_HTTPLIB Threads::Threads)
 pf_set_warnings(pf_serve)

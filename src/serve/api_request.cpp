@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "core/config_json.h"
@@ -103,10 +104,11 @@ GenerateCall parse_generate_call(const std::string& body, const ServeLimits& lim
         throw renamed(e);
     }
     const auto& tl = call.timeline;
-    s.fps          = tl.fps.value_or(20);
-    s.tempo        = tl.tempo.value_or(1);
-    s.seed         = tl.seed.value_or(0);
-    s.guidance     = tl.guidance.value_or(2.5);
+    const model::GenerateSettings defaults;
+    s.fps          = tl.fps.value_or(defaults.fps);
+    s.tempo        = tl.tempo.value_or(defaults.tempo);
+    s.seed         = tl.seed.value_or(defaults.seed);
+    s.guidance     = tl.guidance.value_or(defaults.guidance);
     s.blend_frames = tl.blend_frames.value_or(-1);
     s.loop         = tl.loop;
     s.in_place     = tl.in_place;
@@ -161,6 +163,10 @@ StreamCall parse_stream_call(const std::string& body, const ServeLimits& limits,
     if (j.contains("segment_seconds"))
         c.segment_seconds = read_field<double>(j, "segment_seconds", 2.0, limits.max_seconds);
     return c;
+}
+
+int segment_frames(const StreamCall& c) {
+    return std::max(2, static_cast<int>(std::lround(c.segment_seconds * c.fps)));
 }
 
 std::optional<model::MotionFormat> format_from_name(const std::string& name) {

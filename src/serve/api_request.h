@@ -20,13 +20,17 @@ struct GenerateCall {
 // The body of POST /v1/streams and POST /v1/streams/{id}/prompt.
 struct StreamCall {
     std::string text;
-    uint64_t seed   = 0;
-    bool has_seed   = false;
-    double guidance = 2.5;
-    double fps = 20, tempo = 1;
+    uint64_t seed          = model::kDefaultSeed;
+    bool has_seed          = false;
+    double guidance        = model::kDefaultGuidance;
+    double fps             = model::kDefaultFps;
+    double tempo           = model::kDefaultTempo;
     int steps              = model::kDefaultSteps;
     double segment_seconds = model::kDefaultSegmentSeconds;
 };
+
+// A stream's segment, in output frames.
+int segment_frames(const StreamCall& call);
 
 // Strict: one JSON object, every field its JSON type, unknown keys and values outside the limits
 // are BadInput naming the field path ("prompts[1].seconds"). Not JSON at all: BadInput with field

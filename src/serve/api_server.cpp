@@ -18,11 +18,14 @@
 #include "model/text_to_motion.h"
 #include "motion/hml_skeleton.h"
 #include "serve/api_request.h"
+#include "serve/gated_http_server.h"
+#include "serve/generation_worker.h"
 #include "serve/http_error.h"
 #include "serve/job_queue.h"
 #include "serve/server_metrics.h"
 #include "serve/static_files.h"
 #include "serve/stream_registry.h"
+#include "serve/work_budget.h"
 
 namespace phasefusion::serve {
 namespace fs = std::filesystem;
@@ -108,22 +111,33 @@ struct ApiServer::Impl {
     ServerMetrics metrics;
     std::unique_ptr<StreamRegistry> streams;
     StaticFiles web;
-    httplib::Server http;
+    GatedHttpServer http;
     std::atomic<bool> draining{false};
     int port = -1;
 
-    explicit Impl(ServeOptions o) : opts(std::move(o)), web(opts.web_dir) {}
+    explicit Impl(ServeOptions o) : opts(std::move(o)), web(opts.web_dir), http(http_limits(opts.limits)) {}
 
-    void load_models() {
-        std::vector<model::TextToMotion> models;
-        const int n = std::max(1, opts.limits.workers);
-        for (int i = 0; i < n; ++i) models.push_back(model::TextToMotion::load(opts.model));
+    // Threads for requests whose headers have come: a reader per stream, a waiting caller per
+    // queued or running job, and some for everything quick (/healthz, /metrics, files).
+    static GatedServerLimits http_limits(const ServeLimits& L) {
+        GatedServerLimits h;
+        h.workers               = L.max_streams + L.queue_capacity + L.workers + 8;
+        h.gate.max_connections  = L.max_connections;
+        h.gate.header_timeout_s = L.header_timeout_s;
+        h.gate.idle_timeout_s   = L.keep_alive_timeout_s;
+        h.gate.max_header_bytes = 16 * 1024;
+        return h;
+    }
+
+    void start_workers(std::vector<std::unique_ptr<GenerationWorker>> workers) {
+        PF_CHECK(!workers.empty(), "a server needs a worker");
+        const int n    = static_cast<int>(workers.size());
         const auto& sk = motion::t2m_skeleton();
-        PF_EXPECT_INPUT(models.front().feature_dim() == sk.feature_dim(),
+        PF_EXPECT_INPUT(workers.front()->feature_dim() == sk.feature_dim(),
                         (Where{opts.model.string(), 0, "pose_dim"}),
                         "{} features: the server writes the 22-joint HumanML3D skeleton only",
-                        models.front().feature_dim());
-        info          = models.front().info();
+                        workers.front()->feature_dim());
+        info          = workers.front()->info();
         const auto& L = opts.limits;
         json j        = {{"name", info.name},
                          {"licence", info.licence},
@@ -145,21 +159,35 @@ struct ApiServer::Impl {
                            {"queue_capacity", L.queue_capacity},
                            {"workers", n},
                            {"request_timeout_s", L.request_timeout_s},
-                           {"stream_idle_timeout_s", L.stream_idle_timeout_s}}},
+                           {"stream_idle_timeout_s", L.stream_idle_timeout_s},
+                           {"max_denoiser_calls", L.max_denoiser_calls},
+                           {"max_decoded_rows", L.max_decoded_rows},
+                           {"max_connections", L.max_connections},
+                           {"header_timeout_s", L.header_timeout_s},
+                           {"keep_alive_timeout_s", L.keep_alive_timeout_s}}},
                          {"defaults",
                           {{"seconds", model::kDefaultSegmentSeconds},
-                           {"fps", 20},
-                           {"guidance", 2.5},
-                           {"tempo", 1},
+                           {"fps", model::kDefaultFps},
+                           {"guidance", model::kDefaultGuidance},
+                           {"tempo", model::kDefaultTempo},
                            {"steps", model::kDefaultSteps},
-                           {"seed", 0}}}};
+                           {"seed", model::kDefaultSeed}}}};
         model_json    = j.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
-        queue         = std::make_unique<JobQueue>(std::move(models), L.queue_capacity);
+        queue         = std::make_unique<JobQueue>(std::move(workers), L.queue_capacity);
         streams       = std::make_unique<StreamRegistry>(
             [this](JobQueue::Job job) {
                 return queue->submit(std::move(job), true) == JobQueue::Submitted::Accepted;
             },
             [this](double ms, bool ok) { metrics.record_generate(ms, ok); }, L);
+    }
+
+    static RequestWork stream_segment_work(const StreamCall& c) {
+        model::GenerateRequest q;
+        q.fps      = c.fps;
+        q.tempo    = c.tempo;
+        q.steps    = c.steps;
+        q.segments = {model::PromptSegment::of(c.text, segment_frames(c), c.seed)};
+        return work_of(q);
     }
 
     json gauges() const {
@@ -169,6 +197,10 @@ struct ApiServer::Impl {
                   {"workers", queue->workers()},
                   {"busy", queue->busy()},
                   {"rejected", queue->rejected()}}},
+                {"connections",
+                 {{"open", http.open_connections()},
+                  {"refused", http.refused_connections()},
+                  {"max", opts.limits.max_connections}}},
                 {"streams", {{"open", streams->size()}, {"max", opts.limits.max_streams}}}};
     }
 
@@ -192,10 +224,17 @@ struct ApiServer::Impl {
         } catch (const Error& e) {
             return send_input_error(res, e);
         }
+        if (const auto over = over_budget(work_of(q), opts.limits))
+            return send_error(res, 422, "over_budget", *over);
         auto result          = std::make_shared<GenerateResult>();
         const auto submitted = Clock::now();
         const auto kind      = *format;
-        auto job             = [this, result, q, kind, submitted](const model::TextToMotion& gen) {
+        // A request that timed out is abandoned: its job stops at the next denoiser step.
+        q.on_step = [result](int, int) {
+            std::lock_guard lock(result->mutex);
+            if (result->abandoned) throw Error(ErrorKind::Cancelled, {}, "the request timed out");
+        };
+        auto job = [this, result, q, kind, submitted](const GenerationWorker& gen) {
             {
                 std::lock_guard lock(result->mutex);
                 if (result->abandoned) return;  // its request timed out in the queue
@@ -213,6 +252,10 @@ struct ApiServer::Impl {
                 bytes               = model::format_generated_motion(kind, m, segs, prov);
                 frames              = m.joints.n_frames;
             } catch (const Error& e) {
+                if (e.kind() == ErrorKind::Cancelled) {
+                    metrics.count_cancelled();
+                    return;
+                }
                 status  = e.kind() == ErrorKind::BadInput ? 400 : 500;
                 code    = status == 400 ? "bad_request" : "internal";
                 message = status == 400 ? describe_input_error(e) : e.what();
@@ -266,6 +309,8 @@ struct ApiServer::Impl {
         } catch (const Error& e) {
             return send_input_error(res, e);
         }
+        if (const auto over = over_budget(stream_segment_work(call), opts.limits))
+            return send_error(res, 422, "over_budget", *over);
         auto s = streams->open(call);
         if (!s)
             return send_error(res, 429, "too_many_streams",
@@ -276,10 +321,24 @@ struct ApiServer::Impl {
             json{{"id", s->id()}, {"url", "/v1/streams/" + s->id()}, {"fps", s->fps()}}.dump() + "\n", kJson);
     }
 
+    // The stream a route names; null (after answering 404) when there is none or it has ended.
+    std::shared_ptr<MotionStream> stream_of(const httplib::Request& req, httplib::Response& res) {
+        const std::string id = req.matches[1];
+        auto s               = is_stream_id(id) ? streams->find(id) : nullptr;
+        if (!s || s->closed()) {
+            send_error(res, 404, "not_found", "no such stream (it ended, timed out or never was)");
+            return nullptr;
+        }
+        return s;
+    }
+
     void read_stream(const httplib::Request& req, httplib::Response& res) {
-        auto s = streams->find(req.matches[1]);
-        if (!s) return send_error(res, 404, "not_found", "no such stream (it ended, timed out or never was)");
-        if (!s->attach()) return send_error(res, 409, "stream_busy", "the stream already has a reader");
+        auto s = stream_of(req, res);
+        if (!s) return;
+        if (!s->attach()) {
+            if (s->closed()) return send_error(res, 404, "not_found", "no such stream (it has ended)");
+            return send_error(res, 409, "stream_busy", "the stream already has a reader");
+        }
         struct Reader {
             long next = 0, base = 0;
             Clock::time_point t0;
@@ -339,8 +398,8 @@ struct ApiServer::Impl {
     }
 
     void prompt_stream(const httplib::Request& req, httplib::Response& res) {
-        auto s = streams->find(req.matches[1]);
-        if (!s) return send_error(res, 404, "not_found", "no such stream");
+        auto s = stream_of(req, res);
+        if (!s) return;
         StreamCall call;
         try {
             call = parse_stream_call(req.body, opts.limits, true);
@@ -348,12 +407,14 @@ struct ApiServer::Impl {
             return send_input_error(res, e);
         }
         const auto a = s->set_prompt(call);
-        res.status   = 202;
-        res.set_content(json{{"segment", a.segment}, {"start", a.start}}.dump() + "\n", kJson);
+        if (!a) return send_error(res, 404, "not_found", "no such stream (it has ended)");
+        res.status = 202;
+        res.set_content(json{{"segment", a->segment}, {"start", a->start}}.dump() + "\n", kJson);
     }
 
     void delete_stream(const httplib::Request& req, httplib::Response& res) {
-        auto s = streams->remove(req.matches[1], "deleted");
+        const std::string id = req.matches[1];
+        auto s               = is_stream_id(id) ? streams->remove(id, "deleted") : nullptr;
         if (!s) return send_error(res, 404, "not_found", "no such stream");
         res.set_content(json{{"id", s->id()}, {"frames_sent", s->frames_sent()}}.dump() + "\n", kJson);
     }
@@ -377,14 +438,7 @@ struct ApiServer::Impl {
     }
 
     void setup_routes() {
-        const auto& L       = opts.limits;
-        http.new_task_queue = [n = static_cast<size_t>(L.max_streams + L.queue_capacity + L.workers + 8)] {
-            return new httplib::ThreadPool(n);
-        };
-        http.set_payload_max_length(L.max_body_bytes);
-        http.set_read_timeout(10, 0);
-        http.set_write_timeout(10, 0);
-        http.set_keep_alive_timeout(5);
+        http.set_payload_max_length(opts.limits.max_body_bytes);
         http.Get("/healthz", [this](const httplib::Request&, httplib::Response& res) {
             if (draining) return send_error(res, 503, "shutting_down", "the server is stopping");
             res.set_content("{\"status\": \"ok\"}\n", kJson);
@@ -399,11 +453,12 @@ struct ApiServer::Impl {
                   [this](const httplib::Request& q, httplib::Response& r) { generate(q, r); });
         http.Post("/v1/streams",
                   [this](const httplib::Request& q, httplib::Response& r) { open_stream(q, r); });
-        http.Get("/v1/streams/([0-9a-f]{16})",
+        // Any id reaches the handlers, which answer 404 for one that is not a stream's.
+        http.Get("/v1/streams/([^/]+)",
                  [this](const httplib::Request& q, httplib::Response& r) { read_stream(q, r); });
-        http.Post("/v1/streams/([0-9a-f]{16})/prompt",
+        http.Post("/v1/streams/([^/]+)/prompt",
                   [this](const httplib::Request& q, httplib::Response& r) { prompt_stream(q, r); });
-        http.Delete("/v1/streams/([0-9a-f]{16})",
+        http.Delete("/v1/streams/([^/]+)",
                     [this](const httplib::Request& q, httplib::Response& r) { delete_stream(q, r); });
         http.Get("/.*", [this](const httplib::Request& q, httplib::Response& r) { serve_static(q, r); });
         http.set_exception_handler(
@@ -440,12 +495,22 @@ struct ApiServer::Impl {
 };
 
 ApiServer::ApiServer(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
-    impl_->load_models();
+    std::vector<std::unique_ptr<GenerationWorker>> workers;
+    for (int i = 0; i < std::max(1, impl_->opts.limits.workers); ++i)
+        workers.push_back(ModelWorker::load(impl_->opts.model));
+    impl_->start_workers(std::move(workers));
+    impl_->setup_routes();
+}
+
+ApiServer::ApiServer(ServeOptions options, std::vector<std::unique_ptr<GenerationWorker>> workers)
+    : impl_(std::make_unique<Impl>(std::move(options))) {
+    impl_->start_workers(std::move(workers));
     impl_->setup_routes();
 }
 
 ApiServer::~ApiServer() {
     stop();
+    impl_->http.shut_down_connections();
     if (impl_->queue) impl_->queue->stop();
 }
 
@@ -464,6 +529,7 @@ int ApiServer::bind() {
 void ApiServer::run() {
     impl_->http.listen_after_bind();
     impl_->streams->close_all("shutting down");
+    impl_->http.shut_down_connections();  // the requests being answered finish first
     impl_->queue->stop();
 }
 

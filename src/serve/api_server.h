@@ -3,7 +3,9 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "serve/generation_worker.h"
 #include "serve/serve_limits.h"
 
 namespace phasefusion::serve {
@@ -22,6 +24,8 @@ struct ServeOptions {
 class ApiServer {
   public:
     explicit ApiServer(ServeOptions options);  // loads the model once per worker
+    // With these workers instead (tests: a worker that fails or stalls); options.model unused.
+    ApiServer(ServeOptions options, std::vector<std::unique_ptr<GenerationWorker>> workers);
     ~ApiServer();
     ApiServer(const ApiServer&)            = delete;
     ApiServer& operator=(const ApiServer&) = delete;

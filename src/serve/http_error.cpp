@@ -24,8 +24,12 @@ std::string default_error_code(int status) {
             return "body_too_large";
         case 414:
             return "uri_too_long";
+        case 422:
+            return "over_budget";
         case 429:
             return "queue_full";
+        case 431:
+            return "headers_too_large";
         case 503:
             return "unavailable";
         default:

@@ -5,10 +5,10 @@
 
 namespace phasefusion::serve {
 
-JobQueue::JobQueue(std::vector<model::TextToMotion> models, int capacity)
-    : models_(std::move(models)), capacity_(capacity) {
-    PF_CHECK(!models_.empty(), "a job queue needs a worker");
-    for (size_t i = 0; i < models_.size(); ++i) threads_.emplace_back([this, i] { work(i); });
+JobQueue::JobQueue(std::vector<std::unique_ptr<GenerationWorker>> workers, int capacity)
+    : workers_(std::move(workers)), capacity_(capacity) {
+    PF_CHECK(!workers_.empty(), "a job queue needs a worker");
+    for (size_t i = 0; i < workers_.size(); ++i) threads_.emplace_back([this, i] { work(i); });
 }
 
 JobQueue::~JobQueue() {
@@ -60,7 +60,7 @@ void JobQueue::work(size_t index) {
             ++busy_;
         }
         try {
-            job(models_[index]);
+            job(*workers_[index]);
         } catch (const std::exception& e) {
             log::warn("serve", "a job failed: {}", e.what());
         }

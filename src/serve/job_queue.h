@@ -3,24 +3,23 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
 
-#include "model/text_to_motion.h"
+#include "serve/generation_worker.h"
 
 namespace phasefusion::serve {
 
-// A bounded queue of generation jobs and the worker threads that run them, one loaded model each.
-// TextToMotion::generate is const but runs libtorch modules whose thread-safety under concurrent
-// forward calls we have not established, so no two threads share one. A job that throws is caught
-// (and logged); the worker goes on.
+// A bounded queue of generation jobs and the worker threads that run them, one GenerationWorker
+// (its own copy of the model) each. A job that throws is caught (and logged); the worker goes on.
 class JobQueue {
   public:
-    using Job = std::function<void(const model::TextToMotion&)>;
+    using Job = std::function<void(const GenerationWorker&)>;
     enum class Submitted { Accepted, Full, Stopped };
 
-    JobQueue(std::vector<model::TextToMotion> models, int capacity);
+    JobQueue(std::vector<std::unique_ptr<GenerationWorker>> workers, int capacity);
     ~JobQueue();  // stop()
     JobQueue(const JobQueue&)            = delete;
     JobQueue& operator=(const JobQueue&) = delete;
@@ -34,13 +33,13 @@ class JobQueue {
     int length() const;  // waiting
     int busy() const;    // running
     int capacity() const { return capacity_; }
-    int workers() const { return static_cast<int>(models_.size()); }
+    int workers() const { return static_cast<int>(workers_.size()); }
     long rejected() const;
 
   private:
     void work(size_t index);
 
-    std::vector<model::TextToMotion> models_;
+    std::vector<std::unique_ptr<GenerationWorker>> workers_;
     const int capacity_;
     mutable std::mutex mutex_;
     std::condition_variable ready_;

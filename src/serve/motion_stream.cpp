@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/error.h"
 #include "core/log.h"
 
 namespace phasefusion::serve {
@@ -57,8 +58,9 @@ void MotionStream::mark_sent(long upto) {
     maybe_schedule();
 }
 
-MotionStream::PromptAccepted MotionStream::set_prompt(const StreamCall& p) {
+std::optional<MotionStream::PromptAccepted> MotionStream::set_prompt(const StreamCall& p) {
     std::lock_guard lock(mutex_);
+    if (closed_) return std::nullopt;
     touch();
     const long lead = std::lround(kPromptLeadSeconds * call_.fps);
     const long cut  = std::min(end_, sent_ + lead);
@@ -77,10 +79,18 @@ MotionStream::PromptAccepted MotionStream::set_prompt(const StreamCall& p) {
 
 void MotionStream::close(const std::string& reason) {
     std::lock_guard lock(mutex_);
+    close_locked(reason);
+}
+
+void MotionStream::close_locked(const std::string& reason) {
     if (closed_) return;
     closed_ = true;
     reason_ = reason;
     changed_.notify_all();
+}
+
+bool MotionStream::superseded(long epoch) const {
+    return closed_ || epoch != epoch_;
 }
 
 bool MotionStream::closed() const {
@@ -102,22 +112,21 @@ void MotionStream::maybe_schedule() {
     if (in_flight_ || closed_) return;
     const long low = std::lround(kLowWaterSeconds * call_.fps);
     if (end_ - sent_ >= low) return;
-    in_flight_       = true;
-    const long epoch = epoch_;
-    auto self        = shared_from_this();
-    const bool queued =
-        scheduler_([self, epoch](const model::TextToMotion& m) { self->run_segment(m, epoch); });
+    in_flight_        = true;
+    const long epoch  = epoch_;
+    auto self         = shared_from_this();
+    const bool queued = scheduler_([self, epoch](const GenerationWorker& w) { self->run_segment(w, epoch); });
     if (!queued) in_flight_ = false;
 }
 
-void MotionStream::run_segment(const model::TextToMotion& model, long epoch) {
+void MotionStream::run_segment(const GenerationWorker& worker, long epoch) {
     std::optional<model::ContinuationPoint> from;
     model::PromptSegment seg;
     int segment = 0;
     std::shared_ptr<const std::string> text;
     {
         std::lock_guard lock(mutex_);
-        if (closed_ || epoch != epoch_) {
+        if (superseded(epoch)) {
             in_flight_ = false;
             maybe_schedule();
             return;
@@ -126,38 +135,47 @@ void MotionStream::run_segment(const model::TextToMotion& model, long epoch) {
         segment      = next_segment_;
         text         = text_;
         seg.text     = *text_;
-        seg.n_frames = std::max(2, static_cast<int>(std::lround(call_.segment_seconds * call_.fps)));
+        seg.n_frames = segment_frames(call_);
         seg.seed     = seed_ + static_cast<uint64_t>(segment - prompt_first_segment_);
         seg.guidance = guidance_;
     }
     model::GenerateRequest q;
-    q.fps         = call_.fps;
-    q.tempo       = call_.tempo;
-    q.steps       = call_.steps;
+    q.fps     = call_.fps;
+    q.tempo   = call_.tempo;
+    q.steps   = call_.steps;
+    q.on_step = [this, epoch](int, int) {
+        std::lock_guard lock(mutex_);
+        if (superseded(epoch))
+            throw Error(ErrorKind::Cancelled, {}, "the stream no longer needs this segment");
+    };
     const auto t0 = std::chrono::steady_clock::now();
     model::GeneratedMotion m;
-    bool ok = true;
+    bool ok = true, cancelled = false;
     try {
         if (from) {
-            m = model::continue_motion(model, *from, seg, q);
+            m = worker.continue_motion(*from, seg, q);
         } else {
             q.segments = {seg};
-            m          = model.generate(q);
+            m          = worker.generate(q);
         }
+    } catch (const Error& e) {
+        cancelled = e.kind() == ErrorKind::Cancelled;
+        ok        = false;
+        if (!cancelled) log::warn("serve", "stream {}: segment {} failed: {}", id_, segment, e.what());
     } catch (const std::exception& e) {
         log::warn("serve", "stream {}: segment {} failed: {}", id_, segment, e.what());
         ok = false;
     }
-    if (on_segment_)
+    if (on_segment_ && !cancelled)
         on_segment_(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(),
                     ok);
     std::lock_guard lock(mutex_);
     in_flight_ = false;
-    if (!ok) {
-        close("generation failed");
+    if (!ok && !cancelled) {
+        close_locked("generation failed");
         return;
     }
-    if (closed_ || epoch != epoch_) {
+    if (cancelled || superseded(epoch)) {
         maybe_schedule();
         return;
     }

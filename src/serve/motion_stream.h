@@ -21,7 +21,9 @@ namespace phasefusion::serve {
 // job queue, each continuing from the last frame kept (model::continue_motion), at least
 // kLowWaterSeconds ahead of the frames sent. A new prompt keeps the frames up to about
 // kPromptLeadSeconds past the last one sent (the time to generate the next segment) and starts the
-// next segment from the last of them. Thread-safe; jobs hold a shared_ptr to it.
+// next segment from the last of them. A segment that fails closes the stream with a reason; one
+// that a close or a new prompt makes useless is cancelled between its denoiser steps.
+// Thread-safe; jobs hold a shared_ptr to it.
 class MotionStream : public std::enable_shared_from_this<MotionStream> {
   public:
     static constexpr double kLowWaterSeconds   = 3;
@@ -66,7 +68,8 @@ class MotionStream : public std::enable_shared_from_this<MotionStream> {
     // Frames [0, upto) have been sent.
     void mark_sent(long upto);
 
-    PromptAccepted set_prompt(const StreamCall& prompt);
+    // Unset when the stream has closed (its segment failed, it was deleted or timed out).
+    std::optional<PromptAccepted> set_prompt(const StreamCall& prompt);
     void close(const std::string& reason);
     bool closed() const;
     // No reader and no request for at least `idle`.
@@ -74,8 +77,13 @@ class MotionStream : public std::enable_shared_from_this<MotionStream> {
     long frames_sent() const;
 
   private:
-    void maybe_schedule();  // with mutex_ held
-    void run_segment(const model::TextToMotion& model, long epoch);
+    // With mutex_ held.
+    void maybe_schedule();
+    void close_locked(const std::string& reason);
+    // What the segment begun in `epoch` no longer needs to finish: the stream closed or re-prompted.
+    bool superseded(long epoch) const;
+
+    void run_segment(const GenerationWorker& worker, long epoch);
     void touch() { last_activity_ = std::chrono::steady_clock::now(); }
 
     const std::string id_;
@@ -88,8 +96,8 @@ class MotionStream : public std::enable_shared_from_this<MotionStream> {
     long end_ = 0, sent_ = 0;   // frames made, frames sent
     // What the next segment generates: its text and settings, its index and its seed.
     std::shared_ptr<const std::string> text_;
-    double guidance_          = 2.5;
-    uint64_t seed_            = 0;  // of the current prompt's first segment
+    double guidance_          = model::kDefaultGuidance;
+    uint64_t seed_            = model::kDefaultSeed;  // of the current prompt's first segment
     int prompt_first_segment_ = 0, next_segment_ = 0;
     long epoch_     = 0;  // bumped by a prompt: a segment begun before it is dropped
     bool in_flight_ = false, reader_ = false, closed_ = false;

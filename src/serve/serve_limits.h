@@ -20,6 +20,15 @@ struct ServeLimits {
     int workers                  = 2;
     double request_timeout_s     = 120;
     double stream_idle_timeout_s = 60;
+    // The work one request may ask for (serve/work_budget.h), beside its length: the most prompts
+    // with mixes at 12 steps, or 4 prompts at the most steps; 120 s at any fps up to 120 whose
+    // sub-grids are whole (at most 6 of them), a quarter of that at one that is not.
+    long max_denoiser_calls = 400;
+    long max_decoded_rows   = 15000;
+    // Connections (serve/connection_gate.h): idle and slow ones wait in the gate, not in a thread.
+    int max_connections         = 512;
+    double header_timeout_s     = 10;
+    double keep_alive_timeout_s = 5;
 };
 
 }  // namespace phasefusion::serve

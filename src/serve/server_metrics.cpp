@@ -28,6 +28,11 @@ void ServerMetrics::record_generate(double ms, bool ok) {
     }
 }
 
+void ServerMetrics::count_cancelled() {
+    std::lock_guard lock(mutex_);
+    ++cancelled_;
+}
+
 void ServerMetrics::count_frames_sent(long n) {
     std::lock_guard lock(mutex_);
     frames_sent_ += n;
@@ -46,6 +51,7 @@ nlohmann::json ServerMetrics::to_json(const nlohmann::json& gauges) const {
            {"generate",
             {{"count", generated_},
              {"errors", generate_errors_},
+             {"cancelled", cancelled_},
              {"latency_ms",
               {{"p50", percentile(latencies_, 50)},
                {"p99", percentile(latencies_, 99)},

@@ -1,14 +1,46 @@
 #include "serve/stream_registry.h"
 
 #include <fmt/format.h>
+#include <sys/random.h>
 
-#include <random>
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <vector>
+
+#include "core/error.h"
 
 namespace phasefusion::serve {
 
+std::string new_stream_id() {
+    // The id is the only key to a stream, so it comes from the kernel's CSPRNG: 128 bits that no
+    // id seen before helps to guess.
+    unsigned char bytes[kStreamIdBytes];
+    size_t got = 0;
+    while (got < sizeof bytes) {
+        const ssize_t n = getrandom(bytes + got, sizeof bytes - got, 0);
+        if (n < 0 && errno == EINTR) continue;
+        PF_CHECK(n > 0, "getrandom failed: {}", std::strerror(errno));
+        got += static_cast<size_t>(n);
+    }
+    std::string id;
+    id.reserve(2 * sizeof bytes);
+    for (unsigned char b : bytes) id += fmt::format("{:02x}", b);
+    return id;
+}
+
+bool is_stream_id(const std::string& s) {
+    return s.size() == 2 * kStreamIdBytes && std::all_of(s.begin(), s.end(), [](char c) {
+               return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+           });
+}
+
 StreamRegistry::StreamRegistry(MotionStream::Scheduler scheduler, MotionStream::OnSegment on_segment,
-                               const ServeLimits& limits)
-    : scheduler_(std::move(scheduler)), on_segment_(std::move(on_segment)), limits_(limits) {
+                               const ServeLimits& limits, std::chrono::milliseconds reap_interval)
+    : scheduler_(std::move(scheduler)),
+      on_segment_(std::move(on_segment)),
+      limits_(limits),
+      reap_interval_(reap_interval) {
     reaper_ = std::thread([this] { reap(); });
 }
 
@@ -27,10 +59,8 @@ std::shared_ptr<MotionStream> StreamRegistry::open(const StreamCall& call) {
     {
         std::lock_guard lock(mutex_);
         if (stopping_ || static_cast<int>(streams_.size()) >= limits_.max_streams) return nullptr;
-        // Unguessable ids: a stream is its owner's, and the id is the only key to it.
-        static thread_local std::mt19937_64 rng{std::random_device{}()};
         std::string id;
-        do id = fmt::format("{:016x}", rng());
+        do id = new_stream_id();
         while (streams_.count(id));
         s            = std::make_shared<MotionStream>(id, call, scheduler_, on_segment_);
         streams_[id] = s;
@@ -77,15 +107,20 @@ void StreamRegistry::reap() {
         std::chrono::duration<double>(limits_.stream_idle_timeout_s));
     std::unique_lock lock(mutex_);
     while (!stopping_) {
-        stop_.wait_for(lock, std::chrono::milliseconds(500));
-        for (auto it = streams_.begin(); it != streams_.end();) {
-            if (it->second->idle_for(idle) || it->second->closed()) {
-                it->second->close("idle timeout");
-                it = streams_.erase(it);
-            } else {
-                ++it;
-            }
-        }
+        stop_.wait_for(lock, reap_interval_);
+        if (stopping_) break;
+        // The streams are asked outside the registry's lock: a stream busy with its own lock must
+        // never stall the routes that only look a stream up.
+        std::vector<std::shared_ptr<MotionStream>> all;
+        for (const auto& [_, s] : streams_) all.push_back(s);
+        lock.unlock();
+        std::vector<std::shared_ptr<MotionStream>> ended;
+        for (const auto& s : all)
+            if (s->closed() || s->idle_for(idle)) ended.push_back(s);
+        for (const auto& s : ended) s->close("idle timeout");  // no-op for those already closed
+        lock.lock();
+        for (const auto& s : ended)
+            if (auto it = streams_.find(s->id()); it != streams_.end() && it->second == s) streams_.erase(it);
     }
 }
 

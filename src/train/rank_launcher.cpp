@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -123,7 +124,11 @@ int run_local_ranks(int n_ranks, std::string_view command) {
         pid_t pid    = -1;
         const int rc = ::posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, argv.data(), envp.data());
         if (rc != 0) {
+            // Reaped too, so that no zombie outlives the failed launch.
             for (int k = 0; k < r; ++k) ::kill(pids[k], SIGKILL);
+            for (int k = 0; k < r; ++k)
+                while (::waitpid(pids[k], nullptr, 0) < 0 && errno == EINTR) {
+                }
             PF_CHECK(false, "could not start rank {}: {}", r, std::strerror(rc));
         }
         pids[r] = pid;
