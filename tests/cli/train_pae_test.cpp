@@ -1,17 +1,22 @@
 // train-pae end to end on a tiny configuration: a run killed with SIGKILL after a checkpoint and
-// resumed ends with exactly the weights of an uninterrupted run; recon writes the contract JSON.
+// resumed ends with exactly the weights of an uninterrupted run; recon writes the contract JSON and
+// a trained PAE beats the mean pose.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "cli_run.h"
 #include "core/atomic_file.h"
 #include "io/bundle_file.h"
+#include "io/npy.h"
 #include "support/shared_data.h"
 #include "support/temp_dir.h"
 #include "train_fixture.h"
@@ -69,9 +74,43 @@ TEST(TrainPae, ChangedConfigRefusesToResume) {
     EXPECT_NE(on_test.err.find("--train-split"), std::string::npos) << on_test.err;
 }
 
-TEST(Recon, WritesTheContractJson) {
+// MPJPE of the mean pose: every frame of `ids` predicted by the mean root-relative pose of those
+// frames, read here from the features' named layout (root height at 3, then 21 joints' positions
+// relative to the root's ground point from 4), in mm. Root-relative joints as recon measures them:
+// the root at the origin, the others lowered by the root's height.
+double mean_pose_mpjpe_mm(const fs::path& data, const std::string& list) {
+    constexpr int kJoints = 22, kD = 263;
+    std::vector<std::vector<double>> poses;  // [frames][22 * 3]
+    std::istringstream ids(read_file(data / list));
+    for (std::string id; std::getline(ids, id);) {
+        if (id.empty()) continue;
+        const auto f = io::read_npy(data / "new_joint_vecs" / (id + ".npy"));
+        EXPECT_EQ(f.shape.size(), 2u) << id;
+        EXPECT_EQ(f.shape[1], static_cast<size_t>(kD)) << id;
+        for (size_t t = 0; t < f.shape[0]; ++t) {
+            const double* row = &f.values[t * kD];
+            std::vector<double> p(kJoints * 3, 0.0);
+            for (int j = 1; j < kJoints; ++j)
+                for (int a = 0; a < 3; ++a) p[j * 3 + a] = row[4 + (j - 1) * 3 + a] - (a == 1 ? row[3] : 0.0);
+            poses.push_back(std::move(p));
+        }
+    }
+    EXPECT_FALSE(poses.empty());
+    std::vector<double> mean(kJoints * 3, 0.0);
+    for (const auto& p : poses)
+        for (size_t i = 0; i < p.size(); ++i) mean[i] += p[i] / static_cast<double>(poses.size());
+    double sum = 0;
+    for (const auto& p : poses)
+        for (int j = 0; j < kJoints; ++j)
+            sum += std::hypot(p[j * 3] - mean[j * 3], p[j * 3 + 1] - mean[j * 3 + 1],
+                              p[j * 3 + 2] - mean[j * 3 + 2]) /
+                   kJoints;
+    return 1000.0 * sum / static_cast<double>(poses.size());
+}
+
+TEST(Recon, WritesTheContractJsonAndBeatsTheMeanPose) {
     TempDir dir;
-    auto t = run(train_args(dir / "m", tiny_config(dir, 20)), 300);
+    auto t = run(train_args(dir / "m", tiny_config(dir, 300)), 300);
     ASSERT_EQ(t.exit_code, 0) << t.describe();
     auto r = run({"recon", "--data", tiny_dataset().string(), "--model", (dir / "m").string(), "--split",
                   "all", "--json", (dir / "r.json").string()});
@@ -79,9 +118,14 @@ TEST(Recon, WritesTheContractJson) {
     auto j          = nlohmann::json::parse(read_file(dir / "r.json"));
     std::string all = read_file(tiny_dataset() / "all.txt");
     EXPECT_EQ(j["clips"].get<long>(), std::count(all.begin(), all.end(), '\n'));
+    const double baseline = mean_pose_mpjpe_mm(tiny_dataset(), "all.txt");
+    std::printf("recon: MPJPE %.2f mm, global %.2f mm; the mean pose %.2f mm\n", j["mpjpe_mm"].get<double>(),
+                j["global_mpjpe_mm"].get<double>(), baseline);
+    // A PAE that learned only the mean pose scores the baseline: 20 steps measured 83.3 mm against
+    // 83.1 mm. 300 steps measured 51.4 mm; requiring 80 % of the baseline leaves it a margin.
     EXPECT_GT(j["mpjpe_mm"].get<double>(), 0.0);
-    EXPECT_LT(j["mpjpe_mm"].get<double>(), 1000.0);
-    EXPECT_GE(j["global_mpjpe_mm"].get<double>(), 0.0);
+    EXPECT_LT(j["mpjpe_mm"].get<double>(), 0.8 * baseline);
+    EXPECT_GT(j["global_mpjpe_mm"].get<double>(), 0.0);
     auto missing = run({"recon", "--data", tiny_dataset().string(), "--model", (dir / "none").string()});
     EXPECT_TRUE(is_input_error(missing, {"none"}));
 }
