@@ -30,12 +30,14 @@ namespace fs = std::filesystem;
 // Sums over ranks reassociate float additions, and Adam turns that noise into steps of up to +-lr
 // on weights whose gradient is ~0 (g / (sqrt(v) + eps)); over hundreds of steps the trajectories
 // drift apart as much as one process's on 1 vs 2 threads (docs/distributed-training.md). Over the
-// few dozen tiny steps here they stay close: measured max |diff| 6e-7 (PAE, 60 steps) and 1e-5
-// (diffusion, 20 steps), mean |diff| ~1e-9. A missing rank, a wrong slice or other samples move
-// the mean by orders of magnitude more, and a wrong loss scale shows in the logged losses.
-constexpr double kMaxWeightDifference  = 2e-4;
-constexpr double kMeanWeightDifference = 1e-5;  // of the mean |weight|
-constexpr double kLossTolerance        = 1e-4;  // relative
+// few dozen tiny steps here they stay close (the commit that set these says what was measured):
+// each bound is about ten times that, so that another CPU's rounding passes while a missing rank,
+// a wrong slice or other samples, which move weights by orders of magnitude more, do not. A wrong
+// loss scale shows in the logged losses.
+constexpr double kMaxPaeWeightDifference       = 6e-6;
+constexpr double kMaxDiffusionWeightDifference = 1e-4;
+constexpr double kMeanWeightDifference         = 1e-6;  // of the mean |weight|
+constexpr double kLossTolerance                = 1e-4;  // relative
 
 struct WeightDifference {
     double max_abs = 0, mean_abs = 0, mean_abs_weight = 0;
@@ -150,7 +152,7 @@ TEST(TrainDistributed, TwoPaeRanksFollowOneProcessAndAKilledRankStopsTheOther) {
     EXPECT_NE(two.err.find("2 ranks, gradient all-reduce"), std::string::npos) << two.err;
     auto d = weight_difference(dir / "one" / "pae.pfb", dir / "two" / "pae.pfb", "pae.");
     EXPECT_GT(d.n_tensors, 4);
-    EXPECT_LT(d.max_abs, kMaxWeightDifference) << "2 ranks vs 1 process, " << steps << " steps";
+    EXPECT_LT(d.max_abs, kMaxPaeWeightDifference) << "2 ranks vs 1 process, " << steps << " steps";
     EXPECT_LT(d.mean_abs, kMeanWeightDifference * d.mean_abs_weight);
     expect_same_losses(dir / "one" / "train_log.jsonl", dir / "two" / "train_log.jsonl", kLossTolerance);
     // Only rank 0 writes: one log, one checkpoint, one model, nothing else.
@@ -190,7 +192,7 @@ TEST(TrainDistributed, TwoPaeRanksFollowOneProcessAndAKilledRankStopsTheOther) {
     ASSERT_EQ(resumed.exit_code, 0) << resumed.describe();
     EXPECT_NE(resumed.err.find("resumed from " + std::to_string(at)), std::string::npos) << resumed.err;
     d = weight_difference(dir / "one" / "pae.pfb", dir / "killed" / "pae.pfb", "pae.");
-    EXPECT_LT(d.max_abs, kMaxWeightDifference)
+    EXPECT_LT(d.max_abs, kMaxPaeWeightDifference)
         << "resumed at step " << at << " on 1 process vs uninterrupted";
     EXPECT_LT(d.mean_abs, kMeanWeightDifference * d.mean_abs_weight);
 }
@@ -211,7 +213,7 @@ TEST(TrainDistributed, TwoDiffusionRanksFollowOneProcess) {
     for (const char* prefix : {"denoiser.", "text."}) {
         auto d = weight_difference(one / "diffusion.pfb", two / "diffusion.pfb", prefix);
         EXPECT_GT(d.n_tensors, 2) << prefix;
-        EXPECT_LT(d.max_abs, kMaxWeightDifference) << prefix << ": 2 ranks vs 1 process, 20 steps";
+        EXPECT_LT(d.max_abs, kMaxDiffusionWeightDifference) << prefix << ": 2 ranks vs 1 process, 20 steps";
         EXPECT_LT(d.mean_abs, kMeanWeightDifference * d.mean_abs_weight) << prefix;
     }
     // The logged losses are the global batch's on both (a rank's loss scaled by its own slice
