@@ -61,6 +61,10 @@ RunFn setup_serve(CLI::App& app) {
                    "Seconds a stream without a reader stays open")
         ->capture_default_str()
         ->check(CLI::Range(1.0, 86400.0));
+    app.add_option("--max-connections", f->limits.max_connections,
+                   "Client connections open at once, idle ones included (then 503)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100000));
     app.add_option("--web-dir", f->web_dir, "The viewer's files (default: web/ beside the binary)");
     return [f]() {
         serve::ServeOptions o;

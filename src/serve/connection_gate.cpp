@@ -101,9 +101,13 @@ void ConnectionGate::park(std::unique_ptr<Connection> c) {
 }
 
 void ConnectionGate::release(std::unique_ptr<Connection> c) {
+    forget(1);
     c.reset();
+}
+
+void ConnectionGate::forget(int n) {
     std::lock_guard lock(mutex_);
-    --open_;
+    open_ -= n;
 }
 
 void ConnectionGate::stop() {
@@ -230,13 +234,15 @@ void ConnectionGate::run() {
             }
         }
         parked.swap(waiting);
+        // Uncounted before the client can see the close, so that open() never lags behind it.
         for (auto& [c, status] : answered) {
-            send_and_close(c->fd,
-                           gate_response(status, status == 408 ? "the request's headers took too long"
-                                                               : "the request's headers are too large"));
-            dropped.push_back(std::move(c));
+            const std::string bytes = gate_response(
+                status, status == 408 ? "the request's headers took too long" : "the request's headers are too large");
+            forget(1);
+            send_and_close(c->fd, bytes);
         }
-        for (auto& c : dropped) release(std::move(c));
+        forget(static_cast<int>(dropped.size()));
+        dropped.clear();
         for (auto& c : ready) dispatch_(std::move(c));
     }
     // Stopping: whatever waits here is closed (a connection in a worker is closed when it parks).

@@ -61,6 +61,7 @@ class ConnectionGate {
     };
     void run();
     void wake();
+    void forget(int n);  // n connections closed
     // Reads what is there; true when the connection is to be dispatched or dropped (with `status`
     // written, when not 0).
     enum class Step { Wait, Ready, Drop };

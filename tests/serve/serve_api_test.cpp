@@ -6,7 +6,10 @@
 
 #include <atomic>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include "cli/cli_run.h"
@@ -102,12 +105,28 @@ TEST_F(ServeApi, GenerateAnswersJointsInMetres) {
     EXPECT_EQ(j["units"], "m");
     for (const auto& frame : j["joints"]) {
         ASSERT_EQ(frame.size(), 22u);
-        for (const auto& p : frame) {
-            ASSERT_EQ(p.size(), 3u);
-            // A person: within a few metres of the origin over 3.5 s, feet near the floor.
-            EXPECT_LT(std::abs(p[1].get<double>()), 2.5);
+        for (const auto& p : frame) ASSERT_EQ(p.size(), 3u);
+    }
+    // A person walking, not zeros or noise: the pelvis at hip height, a foot (ankles 7, 8, toes
+    // 10, 11) near the floor in every frame, steps a walk can make, and ground covered forward.
+    auto at = [&](int t, int joint) {
+        const auto& p = j["joints"][static_cast<size_t>(t)][static_cast<size_t>(joint)];
+        return std::array<double, 3>{p[0].get<double>(), p[1].get<double>(), p[2].get<double>()};
+    };
+    for (int t = 0; t < 40; ++t) {
+        EXPECT_GT(at(t, 0)[1], 0.7) << "frame " << t;
+        EXPECT_LT(at(t, 0)[1], 1.1) << "frame " << t;
+        double lowest = 10;
+        for (int foot : {7, 8, 10, 11}) lowest = std::min(lowest, at(t, foot)[1]);
+        EXPECT_GT(lowest, -0.02) << "frame " << t;
+        EXPECT_LT(lowest, 0.1) << "frame " << t;
+        if (t > 0) {
+            const auto a = at(t - 1, 0), b = at(t, 0);
+            EXPECT_LT(std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]), 0.15) << "frame " << t;
         }
     }
+    const auto start = at(0, 0), end = at(39, 0);
+    EXPECT_GT(std::hypot(end[0] - start[0], end[2] - start[2]), 0.5) << "the walk does not travel";
     EXPECT_EQ(j["segments"].size(), 2u);
     EXPECT_EQ(j["segments"][1]["start_frame"], 40);
     EXPECT_EQ(r->get_header_value("X-Phasefusion-Frames"), "70");
@@ -263,6 +282,7 @@ TEST_F(ServeApi, StaticFilesStayUnderTheWebFolder) {
 }
 
 TEST_F(ServeApi, ConcurrentRequestsAllAnswer) {
+    const json before = json::parse(server_->client()->Get("/metrics")->body);
     std::vector<std::thread> threads;
     std::atomic<int> ok{0}, busy{0}, other{0};
     for (int i = 0; i < 8; ++i)
@@ -279,9 +299,12 @@ TEST_F(ServeApi, ConcurrentRequestsAllAnswer) {
                 ++other;
         });
     for (auto& t : threads) t.join();
+    // The queue (16) holds all 8: every one is answered, and counted.
+    EXPECT_EQ(ok, 8);
+    EXPECT_EQ(busy, 0);
     EXPECT_EQ(other, 0);
-    EXPECT_EQ(ok + busy, 8);
-    EXPECT_GE(ok, 1);
+    const json after = json::parse(server_->client()->Get("/metrics")->body);
+    EXPECT_EQ(after["generate"]["count"].get<long>() - before["generate"]["count"].get<long>(), 8);
 }
 
 // A stream: frames in order at the stream's rate, a new prompt starting where the answer says.
@@ -335,8 +358,10 @@ TEST_F(ServeApi, StreamDeliversFramesAndTakesANewPrompt) {
             found = true;
             EXPECT_EQ(s["start"], prompt_start);
         }
-    EXPECT_TRUE(found) << "no segment of the new prompt among " << segments.size();
-    if (found && prompt_start > 0 && static_cast<size_t>(prompt_start) < frames.size()) {
+    ASSERT_TRUE(found) << "no segment of the new prompt among " << segments.size();
+    ASSERT_GT(prompt_start, 0);
+    ASSERT_LT(static_cast<size_t>(prompt_start), frames.size()) << "the reader never reached the new prompt";
+    {
         // The join is continuous: the pelvis moves about as far as between neighbouring frames.
         auto pelvis = [&](long i) {
             const auto& p = frames[static_cast<size_t>(i)]["joints"][0];
@@ -346,6 +371,142 @@ TEST_F(ServeApi, StreamDeliversFramesAndTakesANewPrompt) {
         EXPECT_LT(dist(pelvis(prompt_start - 1), pelvis(prompt_start)), 0.15);
     }
     EXPECT_EQ(c->Get(("/v1/streams/" + id).c_str())->status, 404);
+}
+
+// docs/serve.md's examples (the blocks after "<!-- example: NAME -->"), run against the server.
+std::map<std::string, std::string> docs_examples() {
+    const std::string md = read_file(fs::path(PF_SOURCE_DIR) / "docs" / "serve.md");
+    EXPECT_FALSE(md.empty()) << "docs/serve.md is missing";
+    std::map<std::string, std::string> out;
+    const std::string marker = "<!-- example: ";
+    for (size_t pos = md.find(marker); pos != std::string::npos; pos = md.find(marker, pos + 1)) {
+        const size_t name_end  = md.find(" -->", pos);
+        const std::string name = md.substr(pos + marker.size(), name_end - pos - marker.size());
+        const size_t open      = md.find('\n', md.find("```", name_end)) + 1;
+        const size_t close     = md.find("\n```", open);
+        out[name]              = md.substr(open, close - open);
+    }
+    return out;
+}
+
+// The same keys at every level (maps keyed by data, such as by_status, are not compared).
+void expect_same_shape(const json& documented, const json& actual, const std::string& where) {
+    if (!documented.is_object()) return;
+    ASSERT_TRUE(actual.is_object()) << where;
+    std::set<std::string> d, a;
+    for (const auto& [k, _] : documented.items()) d.insert(k);
+    for (const auto& [k, _] : actual.items()) a.insert(k);
+    EXPECT_EQ(d, a) << where;
+    for (const auto& [k, v] : documented.items())
+        if (actual.contains(k) && k != "by_status" && k != "by_route")
+            expect_same_shape(v, actual[k], where + "." + k);
+}
+
+// The top-level "key": names of one documented data line, which is not JSON (placeholders).
+std::set<std::string> keys_in(const std::string& line) {
+    std::set<std::string> keys;
+    int depth = 0;
+    for (size_t i = 0; i < line.size(); ++i) {
+        const char ch = line[i];
+        if (ch == '{' || ch == '[') ++depth;
+        if (ch == '}' || ch == ']') --depth;
+        if (ch == '"' && depth == 1) {
+            const size_t end = line.find('"', i + 1);
+            if (end != std::string::npos && end + 1 < line.size() && line[end + 1] == ':')
+                keys.insert(line.substr(i + 1, end - i - 1));
+            i = end;
+        }
+    }
+    return keys;
+}
+
+TEST_F(ServeApi, DocsExamplesAreWhatTheServerDoes) {
+    const auto ex = docs_examples();
+    for (const char* name : {"error-request", "error-answer", "model-answer", "metrics-answer",
+                             "generate-request", "stream-request", "stream-answer", "stream-events",
+                             "prompt-request", "prompt-answer", "delete-answer"})
+        ASSERT_TRUE(ex.count(name)) << "docs/serve.md has no example " << name;
+    auto c = server_->client();
+    {
+        SCOPED_TRACE("the error example is the answer, word for word");
+        auto r = post("/v1/generate", ex.at("error-request"));
+        ASSERT_TRUE(r);
+        EXPECT_EQ(json::parse(r->body), json::parse(ex.at("error-answer")));
+        EXPECT_EQ(r->status, json::parse(ex.at("error-answer"))["error"]["status"]);
+    }
+    {
+        SCOPED_TRACE("/v1/model: the documented limits and defaults are the ones served");
+        const json doc = json::parse(ex.at("model-answer"));
+        const json got = json::parse(c->Get("/v1/model")->body);
+        expect_same_shape(doc, got, "model");
+        EXPECT_EQ(doc["limits"], got["limits"]);
+        EXPECT_EQ(doc["defaults"], got["defaults"]);
+        EXPECT_EQ(doc["fps"], got["fps"]);
+        EXPECT_EQ(doc["feature_dim"], got["feature_dim"]);
+        EXPECT_EQ(doc["skeleton"]["name"], got["skeleton"]["name"]);
+    }
+    expect_same_shape(json::parse(ex.at("metrics-answer")), json::parse(c->Get("/metrics")->body), "metrics");
+    {
+        SCOPED_TRACE("the generate example is served");
+        auto r = post("/v1/generate", ex.at("generate-request"));
+        ASSERT_TRUE(r);
+        ASSERT_EQ(r->status, 200) << r->body.substr(0, 300);
+        EXPECT_EQ(json::parse(r->body)["n_frames"], 140);  // 5 s at 20 fps + 40 frames
+    }
+    auto op = post("/v1/streams", ex.at("stream-request"));
+    ASSERT_TRUE(op);
+    ASSERT_EQ(op->status, 201) << op->body;
+    const json opened = json::parse(op->body);
+    expect_same_shape(json::parse(ex.at("stream-answer")), opened, "stream");
+    const std::string id = opened["id"];
+    // The events: each documented event's data has the keys the server's has.
+    std::map<std::string, std::set<std::string>> documented, served;
+    std::mutex served_mutex;
+    auto has_served = [&](const std::string& event) {
+        std::lock_guard lock(served_mutex);
+        return served.count(event) > 0;
+    };
+    {
+        std::istringstream lines(ex.at("stream-events"));
+        std::string line, event;
+        while (std::getline(lines, line)) {
+            if (line.rfind("event: ", 0) == 0) event = line.substr(7);
+            if (line.rfind("data: ", 0) == 0) documented[event] = keys_in(line);
+        }
+    }
+    std::string buffer;
+    auto rc = server_->client(30);
+    std::thread reader([&] {
+        rc->Get(("/v1/streams/" + id).c_str(), [&](const char* data, size_t n) {
+            buffer.append(data, n);
+            size_t pos;
+            while ((pos = buffer.find("\n\n")) != std::string::npos) {
+                const std::string ev = buffer.substr(0, pos);
+                buffer.erase(0, pos + 2);
+                const auto nl = ev.find('\n');
+                std::set<std::string> keys;
+                const json data = json::parse(ev.substr(nl + 7));
+                for (const auto& [k, _] : data.items()) keys.insert(k);
+                std::lock_guard lock(served_mutex);
+                served[ev.substr(7, nl - 7)] = keys;
+            }
+            return true;
+        });
+    });
+    for (int i = 0; i < 500 && !has_served("frame"); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    auto pr = post("/v1/streams/" + id + "/prompt", ex.at("prompt-request"));
+    ASSERT_TRUE(pr);
+    ASSERT_EQ(pr->status, 202) << pr->body;
+    expect_same_shape(json::parse(ex.at("prompt-answer")), json::parse(pr->body), "prompt");
+    auto del = c->Delete(("/v1/streams/" + id).c_str());
+    ASSERT_EQ(del->status, 200);
+    expect_same_shape(json::parse(ex.at("delete-answer")), json::parse(del->body), "delete");
+    reader.join();
+    for (const auto& [event, keys] : documented) {
+        ASSERT_TRUE(served.count(event)) << "no " << event << " event was sent";
+        EXPECT_EQ(keys, served[event]) << "the " << event << " event's keys";
+    }
 }
 
 // One small server for the limits (a server start is most of a test's time): the queue, the
@@ -400,15 +561,28 @@ TEST(ServeLimits, QueueStreamsAndSigterm) {
     }
     {
         SCOPED_TRACE("SIGTERM stops the server; a job in flight is finished, not cut off");
+        int status  = 0;
+        long frames = 0;
         std::thread t([&] {
             auto r = s.client()->Post(
-                "/v1/generate", R"({"prompts": [{"text": "a person walks", "seconds": 3}], "steps": 5})",
+                "/v1/generate", R"({"prompts": [{"text": "a person walks", "seconds": 60}], "steps": 100})",
                 kJson);
-            EXPECT_TRUE(!r || r->status == 200 || r->status == 503);
+            if (!r) return;
+            status = r->status;
+            if (status == 200) frames = json::parse(r->body)["joints"].size();
         });
-        std::this_thread::sleep_for(std::chrono::milliseconds(200));
-        RunResult r = s.terminate(30);
+        // SIGTERM only once the job runs (a worker is busy).
+        bool running = false;
+        for (int i = 0; i < 500 && !running; ++i) {
+            auto m  = s.client()->Get("/metrics");
+            running = m && json::parse(m->body)["queue"]["busy"].get<int>() >= 1;
+            if (!running) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+        ASSERT_TRUE(running) << "the job never started";
+        RunResult r = s.terminate(60);
         t.join();
+        EXPECT_EQ(status, 200) << "the job in flight was cut off";
+        EXPECT_EQ(frames, 1200);
         EXPECT_FALSE(r.timed_out);
         EXPECT_EQ(r.signal, 0) << r.describe();
         EXPECT_EQ(r.exit_code, 0) << r.describe();

@@ -130,6 +130,7 @@ TEST(JobQueue, AJobThatThrowsLeavesItsWorkerServing) {
     q.submit([](const serve::GenerationWorker&) { throw std::runtime_error("boom"); });
     q.submit([&](const serve::GenerationWorker&) { after.set_value(); });
     EXPECT_EQ(done.wait_for(10s), std::future_status::ready);
+    q.stop();
     EXPECT_EQ(q.busy(), 0);
 }
 
