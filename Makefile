@@ -4,7 +4,7 @@ PRESET ?= release
 SHARED ?= ../shared
 DEMO   ?= build/demo
 
-.PHONY: deps build test demo asan asan-suite format clean default-model
+.PHONY: deps build test demo asan asan-suite tsan format clean default-model
 
 deps:
 	./scripts/install-deps.sh
@@ -34,6 +34,13 @@ asan-suite:
 	cmake --build --preset asan
 	ctest --preset asan
 
+# The server's threads (job queue, streams, registry, connection gate, ApiServer with faulty
+# workers) under ThreadSanitizer, in build-tsan/. Not part of `make test` (docs/serve.md, "Testing").
+tsan: deps
+	cmake --preset tsan
+	cmake --build --preset tsan
+	ctest --preset tsan
+
 format:
 	./scripts/format.sh
 
@@ -42,4 +49,4 @@ default-model: build
 	./scripts/train-default-model.sh
 
 clean:
-	rm -rf build build-dev build-asan
+	rm -rf build build-dev build-asan build-tsan

@@ -3,10 +3,13 @@
 // 196 frames one at a time, and prints one JSON object: latency percentiles and throughput per
 // concurrency, answers by status, transport errors, the server's RSS before and after, and whether
 // it exited cleanly on SIGTERM (a crash is a signal or a non-zero exit).
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <httplib.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -32,10 +35,14 @@ using Clock = std::chrono::steady_clock;
 const char* kUsage =
     "bench_serve --exe PHASEFUSION --model FILE [--requests 10000] [--concurrency 1,8,32]\n"
     "            [--bad-share 0.3] [--generate-share 0.05] [--generate196 20] [--workers 2] [--queue 32]\n"
+    "            [--idle-connections 200] [--slow-clients 50] [--probe-ms 20]\n"
     "       bench_serve --exe PHASEFUSION --model FILE --stream-seconds 600 [--prompt-every 20]\n"
     "Starts `PHASEFUSION serve --port 0` on loopback and prints one JSON object. With --stream-seconds:\n"
     "holds one stream that long, a new prompt every --prompt-every seconds, and reports frames\n"
-    "delivered against expected, the largest gap between frames and the joins' position jumps.\n";
+    "delivered against expected, the largest gap between frames and the joins' position jumps.\n"
+    "--idle-connections and --slow-clients hold that many idle keep-alive connections and clients\n"
+    "sending their headers a byte a second open for the whole run (reopened when the server closes\n"
+    "them), while GET /healthz is timed every --probe-ms on its own connection.\n";
 
 struct Args {
     std::string exe, model;
@@ -44,6 +51,7 @@ struct Args {
     double bad_share = 0.3, generate_share = 0.05;
     int generate196 = 20, workers = 2, queue = 32;
     double stream_seconds = 0, prompt_every = 20;
+    int idle_connections = 0, slow_clients = 0, probe_ms = 20;
 };
 
 [[noreturn]] void usage_error(const std::string& what) {
@@ -82,6 +90,12 @@ Args parse_args(int argc, char** argv) {
                 a.stream_seconds = std::stod(v);
             else if (k == "--prompt-every")
                 a.prompt_every = std::stod(v);
+            else if (k == "--idle-connections")
+                a.idle_connections = std::stoi(v);
+            else if (k == "--slow-clients")
+                a.slow_clients = std::stoi(v);
+            else if (k == "--probe-ms")
+                a.probe_ms = std::stoi(v);
             else if (k == "--concurrency") {
                 a.concurrency.clear();
                 size_t pos = 0;
@@ -101,12 +115,17 @@ Args parse_args(int argc, char** argv) {
     return a;
 }
 
-long rss_kb(int pid) {
+// A kB field of /proc/PID/status: VmRSS (now) or VmHWM (the peak).
+long status_kb(int pid, const std::string& field) {
     std::ifstream in("/proc/" + std::to_string(pid) + "/status");
     std::string line;
     while (std::getline(in, line))
-        if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+        if (line.rfind(field, 0) == 0) return std::atol(line.c_str() + field.size());
     return -1;
+}
+
+long rss_kb(int pid) {
+    return status_kb(pid, "VmRSS:");
 }
 
 struct Server {
@@ -179,6 +198,16 @@ Request pick(std::mt19937_64& rng, const Args& a) {
              R"({"prompts": [{"text": "a person walks"}], "fps": 1000})"},
             {"oversized", "POST", "/v1/generate", std::string(100 * 1024, '{')},
             {"bad_stream", "POST", "/v1/streams", R"({"text": 7})"},
+            {"over_budget", "POST", "/v1/generate",
+             R"({"prompts": [{"text": "a", "seconds": 1}, {"text": "b", "seconds": 1}, {"text": "c", "seconds": 1},
+                             {"text": "d", "seconds": 1}, {"text": "e", "seconds": 1}], "steps": 100})"},
+            {"too_many_prompts", "POST", "/v1/generate",
+             [] {
+                 json j{{"prompts", json::array()}};
+                 for (int i = 0; i < 17; ++i)
+                     j["prompts"].push_back({{"text", "a person walks"}, {"seconds", 1}});
+                 return j.dump();
+             }()},
         };
         return bad[rng() % bad.size()];
     }
@@ -194,12 +223,22 @@ Request pick(std::mt19937_64& rng, const Args& a) {
     return cheap[rng() % cheap.size()];
 }
 
+bool is_malformed(const std::string& kind) {
+    return kind != "generate_20f" && kind != "healthz" && kind != "model" && kind != "metrics";
+}
+
+// Requests answered so far (all levels), and the server's RSS after the first 1,000 of them.
+std::atomic<long> g_answered{0};
+std::atomic<long> g_rss_after_first_1000{-1};
+
 struct Tally {
     std::mutex mutex;
     std::map<std::string, std::vector<double>> latency_ms;  // by kind
     std::map<std::string, long> by_status;
     long transport_errors = 0;
     std::map<std::string, long> transport_errors_by_kind;  // kind: httplib's error
+    long well_formed_not_200_or_429 = 0;
+    std::map<std::string, long> well_formed_statuses;  // status: count, for those
 };
 
 json run_level(const Server& s, const Args& a, int concurrency, int n) {
@@ -226,6 +265,11 @@ json run_level(const Server& s, const Args& a, int concurrency, int n) {
                 }
                 t.latency_ms[r.kind].push_back(ms);
                 ++t.by_status[std::to_string(res->status)];
+                if (!is_malformed(r.kind) && res->status != 200 && res->status != 429) {
+                    ++t.well_formed_not_200_or_429;
+                    ++t.well_formed_statuses[std::to_string(res->status)];
+                }
+                if (++g_answered == 1000) g_rss_after_first_1000 = rss_kb(s.pid);
             }
         });
     for (auto& th : threads) th.join();
@@ -245,8 +289,135 @@ json run_level(const Server& s, const Args& a, int concurrency, int n) {
             {"by_status", t.by_status},
             {"transport_errors", t.transport_errors},
             {"transport_errors_by_kind", t.transport_errors_by_kind},
+            {"well_formed_not_200_or_429", t.well_formed_not_200_or_429},
+            {"well_formed_statuses", t.well_formed_statuses},
             {"by_kind", kinds}};
 }
+
+int connect_loopback(int port) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_in addr{};
+    addr.sin_family      = AF_INET;
+    addr.sin_port        = htons(static_cast<uint16_t>(port));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+        ::close(fd);
+        return -1;
+    }
+    return fd;
+}
+
+// Connections that hold the server's attention without asking anything of it: idle keep-alive
+// ones (one request answered, then silence) and slow ones (headers a byte a second, never ending).
+// Each is reopened when the server closes it, so that the counts hold for the whole run. A probe
+// times GET /healthz meanwhile.
+class BackgroundLoad {
+  public:
+    BackgroundLoad(const Server& s, const Args& a) : port_(s.port), a_(a) {
+        if (a.idle_connections + a.slow_clients == 0) return;
+        threads_.emplace_back([this] { hold(); });
+        threads_.emplace_back([this] { probe(); });
+    }
+    ~BackgroundLoad() { stop(); }
+    void stop() {
+        stop_ = true;
+        for (auto& t : threads_)
+            if (t.joinable()) t.join();
+        threads_.clear();
+    }
+    json report() const {
+        std::lock_guard lock(mutex_);
+        long over_100 = 0;
+        for (double ms : probe_ms_) over_100 += ms > 100 ? 1 : 0;
+        return {{"idle_connections", a_.idle_connections},
+                {"slow_clients", a_.slow_clients},
+                {"reopened", reopened_},
+                {"connect_failures", connect_failures_.load()},
+                {"healthz",
+                 {{"n", probe_ms_.size()},
+                  {"p50_ms", pct(probe_ms_, 50)},
+                  {"p99_ms", pct(probe_ms_, 99)},
+                  {"max_ms", probe_ms_.empty() ? 0 : *std::max_element(probe_ms_.begin(), probe_ms_.end())},
+                  {"over_100ms", over_100},
+                  {"failed", probe_failed_}}}};
+    }
+
+  private:
+    struct Held {
+        int fd    = -1;
+        bool slow = false;
+    };
+    void open_one(Held& h) {
+        h.fd = connect_loopback(port_);
+        if (h.fd < 0) {
+            ++connect_failures_;
+            return;
+        }
+        const std::string first = h.slow ? "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: "
+                                         : "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
+        (void)!::send(h.fd, first.data(), first.size(), MSG_NOSIGNAL);
+    }
+    void hold() {
+        std::vector<Held> held(static_cast<size_t>(a_.idle_connections + a_.slow_clients));
+        for (size_t i = 0; i < held.size(); ++i) {
+            held[i].slow = static_cast<int>(i) >= a_.idle_connections;
+            open_one(held[i]);
+        }
+        auto last_drip = Clock::now();
+        while (!stop_) {
+            std::vector<pollfd> fds;
+            for (const auto& h : held) fds.push_back({h.fd, POLLIN, 0});
+            ::poll(fds.data(), fds.size(), 100);
+            for (size_t i = 0; i < held.size(); ++i) {
+                if (held[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+                char buf[4096];
+                const ssize_t n = ::recv(held[i].fd, buf, sizeof buf, MSG_DONTWAIT);
+                if (n <= 0) {  // closed by the server (idle timeout, header deadline): reopen
+                    ::close(held[i].fd);
+                    open_one(held[i]);
+                    std::lock_guard lock(mutex_);
+                    ++reopened_;
+                }
+                // else: an idle one's answer (or a slow one's 408 before the close): read and drop
+            }
+            if (Clock::now() - last_drip >= std::chrono::seconds(1)) {
+                last_drip = Clock::now();
+                for (auto& h : held)
+                    if (h.slow && h.fd >= 0) (void)!::send(h.fd, "s", 1, MSG_NOSIGNAL);
+            }
+        }
+        for (auto& h : held)
+            if (h.fd >= 0) ::close(h.fd);
+    }
+    void probe() {
+        httplib::Client cli("127.0.0.1", port_);
+        cli.set_read_timeout(10, 0);
+        cli.set_keep_alive(true);
+        std::this_thread::sleep_for(std::chrono::seconds(1));  // the held connections open first
+        while (!stop_) {
+            const auto q0   = Clock::now();
+            auto r          = cli.Get("/healthz");
+            const double ms = std::chrono::duration<double, std::milli>(Clock::now() - q0).count();
+            {
+                std::lock_guard lock(mutex_);
+                if (r && r->status == 200)
+                    probe_ms_.push_back(ms);
+                else
+                    ++probe_failed_;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(a_.probe_ms));
+        }
+    }
+
+    const int port_;
+    const Args a_;
+    std::atomic<bool> stop_{false};
+    mutable std::mutex mutex_;
+    std::vector<double> probe_ms_;
+    long probe_failed_ = 0, reopened_ = 0;
+    std::atomic<long> connect_failures_{0};
+    std::vector<std::thread> threads_;
+};
 
 // Mean over joints of the distance between frames a and b ([22][3] each).
 double joint_distance(const json& a, const json& b) {
@@ -392,10 +563,12 @@ int main(int argc, char** argv) {
         std::printf("%s\n", out.dump(1).c_str());
         return 0;
     }
-    json out      = {{"server", {{"workers", a.workers}, {"queue", a.queue}}},
-                     {"rss_kb_start", rss_kb(s.pid)},
-                     {"bad_share", a.bad_share},
-                     {"generate_share", a.generate_share}};
+    json out = {{"server", {{"workers", a.workers}, {"queue", a.queue}}},
+                {"rss_kb_start", rss_kb(s.pid)},
+                {"bad_share", a.bad_share},
+                {"generate_share", a.generate_share}};
+    BackgroundLoad background(s, a);
+    if (a.idle_connections + a.slow_clients > 0) std::this_thread::sleep_for(std::chrono::seconds(2));
     json levels   = json::array();
     const int per = a.requests / static_cast<int>(a.concurrency.size());
     for (size_t i = 0; i < a.concurrency.size(); ++i) {
@@ -405,6 +578,17 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "bench_serve: concurrency %d done\n", a.concurrency[i]);
     }
     out["levels"] = levels;
+    // RSS growth over the run: after the first 1,000 requests against after the last.
+    const long rss_end                   = rss_kb(s.pid);
+    out["rss_kb_after_first_1000"]       = g_rss_after_first_1000.load();
+    out["rss_kb_after_last"]             = rss_end;
+    out["peak_rss_kb"]                   = status_kb(s.pid, "VmHWM:");
+    out["rss_growth_first_to_last_1000"] = g_rss_after_first_1000 > 0
+                                               ? static_cast<double>(rss_end - g_rss_after_first_1000) /
+                                                     static_cast<double>(g_rss_after_first_1000.load())
+                                               : 0.0;
+    background.stop();
+    out["background"] = background.report();
     // Generation of 196 frames (9.8 s at 20 fps, 50 DDIM steps), one at a time.
     std::vector<double> g;
     httplib::Client cli("127.0.0.1", s.port);

@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 
@@ -141,6 +142,10 @@ void GatedHttpServer::shut_down_connections() {
 }
 
 bool GatedHttpServer::process_and_close_socket(socket_t sock) {
+    // httplib writes a response's headers and body apart: without this, Nagle's algorithm holds
+    // the body until the client's delayed ACK, 40 ms on Linux, for every small answer.
+    const int one = 1;
+    (void)::setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     gate_.admit(sock);
     return true;
 }
