@@ -9,7 +9,6 @@
 
 #include <future>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <thread>
 
 #include "serve/api_server.h"
@@ -22,6 +21,14 @@ namespace {
 using namespace std::chrono_literals;
 using nlohmann::json;
 constexpr const char* kJson = "application/json";
+
+// Written out here rather than through serve::is_stream_id, which is under test.
+bool is_32_hex(const std::string& s) {
+    if (s.size() != 32) return false;
+    for (char c : s)
+        if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+    return true;
+}
 
 // An ApiServer on a free loopback port, serving from a thread until destroyed.
 class InProcessServer {
@@ -199,7 +206,7 @@ TEST(ServeFaults, WorkOverTheBudgetIs422NamingTheLimit) {
 TEST(ServeFaults, StreamIdsAre32HexDigitsAndOtherIdsAre404) {
     InProcessServer s(small_limits(), 1);
     const std::string id = open_stream(s, "a person walks");
-    EXPECT_TRUE(std::regex_match(id, std::regex("^[0-9a-f]{32}$"))) << id;
+    EXPECT_TRUE(is_32_hex(id)) << id;
     auto c = s.client();
     for (const std::string& other : std::vector<std::string>{"not-hex", "0123456789abcdef",
                                                              std::string(32, 'f'), id.substr(0, 31) + "G"}) {

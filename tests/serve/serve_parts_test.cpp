@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <future>
-#include <regex>
 #include <set>
 #include <thread>
 
@@ -22,6 +21,14 @@ namespace {
 using namespace std::chrono_literals;
 using serve::JobQueue;
 using serve::MotionStream;
+
+// Written out here rather than through serve::is_stream_id, which is under test.
+bool is_32_hex(const std::string& s) {
+    if (s.size() != 32) return false;
+    for (char c : s)
+        if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+    return true;
+}
 
 // A call that must return: a deadlock is a failure here, not a hung test run.
 template <class F>
@@ -246,11 +253,10 @@ TEST(MotionStream, ANewPromptStartsANewSegmentNearTheLastFrameSent) {
 // --- StreamRegistry -----------------------------------------------------------------------------
 
 TEST(StreamRegistry, IdsAre128BitHexAndDistinct) {
-    const std::regex form("^[0-9a-f]{32}$");
     std::set<std::string> seen;
     for (int i = 0; i < 10000; ++i) {
         const std::string id = serve::new_stream_id();
-        ASSERT_TRUE(std::regex_match(id, form)) << id;
+        ASSERT_TRUE(is_32_hex(id)) << id;
         seen.insert(id);
     }
     EXPECT_EQ(seen.size(), 10000u);
