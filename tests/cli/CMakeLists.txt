@@ -25,8 +25,9 @@ endif()
 # train-diffusion kill/resume and sample, on a tiny PAE trained in the test.
 if(PF_WITH_TORCH)
     target_sources(test_cli PRIVATE train_diffusion_test.cpp generate_test.cpp generation_fixture.cpp)
-    # evaluate (issue 18): its transition table's real row is checked against pf_eval_motion here.
-    target_sources(test_cli PRIVATE evaluate_test.cpp)
+    # evaluate (issue 18) and eval-diffusion, eval-generate, eval-compose: their real rows on
+    # constructed clips whose metrics are worked out by hand (constructed_motion.h).
+    target_sources(test_cli PRIVATE evaluate_test.cpp eval_commands_test.cpp constructed_motion.cpp)
     target_link_libraries(test_cli PRIVATE pf_data pf_eval_motion)
 endif()
 # Data-parallel train-pae and train-diffusion (2 ranks over loopback, issue 21).

@@ -2,19 +2,21 @@
 // dataset of 36 real clips (the tiny dataset's 9 takes under 4 names each: R-precision needs a batch
 // of 32). The model is too small for its numbers to mean anything, so the test checks what the
 // protocol promises whatever the model: the rows and their replications, mean and 95 % interval
-// from the replications, R-precision ordered and in [0, 1], the transition table's real row equal
-// to the join metrics computed here from the dataset's joints, the ways of joining as asked, a
-// PAE error for every row, the same seed giving the same report, and clean failures.
+// from the replications, R-precision ordered and in [0, 1], the ways of joining as asked, the same
+// seed giving the same report, and clean failures. The transition table's real row is checked
+// against values worked out by hand: the dataset's joints are constructed step clips
+// (constructed_motion.h), whose join step, jerk, jerk level and foot skating are known exactly.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "cli_run.h"
+#include "constructed_motion.h"
 #include "core/atomic_file.h"
 #include "data/dataset_dir.h"
-#include "eval/join_metrics.h"
 #include "generation_fixture.h"
+#include "io/motion_npy.h"
 #include "support/temp_dir.h"
 #include "train_fixture.h"
 
@@ -32,7 +34,8 @@ class Evaluate : public ::testing::Test {
         auto t = run(train_diffusion_args(model_, tiny_generation_config(*dir_)), 300);
         ASSERT_EQ(t.exit_code, 0) << t.describe();
 
-        // 36 clips: every tiny take 4 times, each split listing them all.
+        // 36 clips: every tiny take 4 times, each split listing them all; their joints are step clips
+        // of the take's length (the features, which table 1 and the PAE read, are the take's).
         const fs::path src = tiny_dataset(), dst = *dir_ / "data";
         for (const char* sub : {"new_joint_vecs", "new_joints", "texts"}) fs::create_directories(dst / sub);
         for (const char* f : {"Mean.npy", "Std.npy"}) fs::copy_file(src / f, dst / f);
@@ -41,7 +44,9 @@ class Evaluate : public ::testing::Test {
             for (int k = 0; k < 4; ++k) {
                 const std::string to = id + "_" + std::to_string(k);
                 fs::copy_file(src / "new_joint_vecs" / (id + ".npy"), dst / "new_joint_vecs" / (to + ".npy"));
-                fs::copy_file(src / "new_joints" / (id + ".npy"), dst / "new_joints" / (to + ".npy"));
+                const int T = data::DatasetDir(src).read_joints(id).n_frames;
+                io::write_joints_npy(dst / "new_joints" / (to + ".npy"), step_clip(T));
+                frames_.push_back(T);
                 fs::copy_file(src / "texts" / (id + ".txt"), dst / "texts" / (to + ".txt"));
                 ids += to + "\n";
             }
@@ -106,9 +111,11 @@ class Evaluate : public ::testing::Test {
 
     static TempDir* dir_;
     static fs::path model_;
+    static std::vector<int> frames_;  // of each clip
 };
 TempDir* Evaluate::dir_ = nullptr;
 fs::path Evaluate::model_;
+std::vector<int> Evaluate::frames_;
 
 TEST_F(Evaluate, TableOneAndTransitionsKeepTheirPromises) {
     auto r = run(args("a.json"), 600);
@@ -140,21 +147,30 @@ TEST_F(Evaluate, TableOneAndTransitionsKeepTheirPromises) {
         EXPECT_EQ(row["MultiModality"].is_null(), row["row"] == "real");
     }
 
-    // Transitions: the real row is the join metrics of the dataset's own joints.
+    // Transitions: the real row is the step clips' joins at their middle frame, worked out by hand.
     const auto& tr = rep["transitions"];
     ASSERT_EQ(tr["rows"].size(), 5u);
-    std::vector<motion::JointPositions> real;
-    data::DatasetDir d(*dir_ / "data");
-    for (const auto& id : d.split_ids("test")) real.push_back(d.read_joints(id));
-    const auto expect = eval::real_joins(real, 30);
-    const auto want   = eval::summarize_joins(expect.joins, expect.jerk_level);
-    const auto& got   = tr["rows"][0];
+    ASSERT_EQ(frames_.size(), 36u);
+    for (int T : frames_) ASSERT_GE(T, 34) << "every take must hold a 30-frame jerk window";
+    const auto want = step_join_expect(frames_, 30);
+    const auto& got = tr["rows"][0];
     EXPECT_EQ(got["row"], "real");
-    EXPECT_EQ(got["joins"].get<int>(), expect.joins.size());
-    for (const char* k : {"join_step_mm", "peak_jerk", "area_under_jerk"})
-        EXPECT_NEAR(got[k].get<double>(), want[k].get<double>(), 1e-9 * (1 + std::abs(want[k].get<double>())))
-            << k;
-    EXPECT_NEAR(tr["config"]["real_jerk_level"].get<double>(), expect.jerk_level, 1e-12);
+    EXPECT_EQ(got["joins"].get<int>(), 36);
+    EXPECT_EQ(tr["config"]["real_takes"].get<int>(), 36);
+    auto near = [](const json& v, double w, const char* what) {
+        EXPECT_NEAR(v.get<double>(), w, 1e-9 * (1 + std::abs(w))) << what;
+    };
+    near(got["join_step_mm"], want.join_step_mm, "join_step_mm");  // 86.49 mm
+    near(got["join_step_over_median_step"], want.step_over_median, "step / median step");
+    near(got["peak_jerk"], want.peak_jerk, "peak_jerk");  // 4 s_max = 0.34375
+    near(got["area_under_jerk"], want.area_under_jerk, "area_under_jerk");
+    near(tr["config"]["real_jerk_level"], want.jerk_level, "real_jerk_level");
+    ASSERT_EQ(got["mean_jerk_curve"].size(), want.mean_jerk_curve.size());
+    for (size_t k = 0; k < want.mean_jerk_curve.size(); ++k)
+        near(got["mean_jerk_curve"][k], want.mean_jerk_curve[k], "mean_jerk_curve");
+    near(got["foot_skating_whole"], want.skating_whole, "foot_skating_whole");
+    near(got["foot_skating_window"], want.skating_window, "foot_skating_window");  // 14 / 29
+    near(tr["loops"]["real_median_frame_step_mm"], want.median_step_mm, "real_median_frame_step_mm");  // 62.5
     const int blends[] = {0, 0, 30, 30};
     const bool poses[] = {false, true, false, true};
     for (int i = 0; i < 4; ++i) {
@@ -170,13 +186,32 @@ TEST_F(Evaluate, TableOneAndTransitionsKeepTheirPromises) {
         EXPECT_GT(row["raw"]["bone_length_spread_mm"].get<double>(), 1.0);
         EXPECT_LE(row["below_floor_mm"].get<double>(), 1e-6);
     }
+    // The PAE column (the model folder's pae.pfb, a network): one join per take (all 36 hold its
+    // 32-frame window) or per generated pair, and the summary is its curve's: the mean over the
+    // window, and the mean over the 10 frames nearest the join.
+    ASSERT_EQ(tr["config"]["pae_window_frames"].get<int>(), 32);
     for (const auto& row : tr["rows"]) {
-        ASSERT_TRUE(row["pae_error_mm"].is_number()) << row["row"];  // the model folder's pae.pfb
-        EXPECT_GT(row["pae_error_mm"].get<double>(), 0) << row["row"];
+        ASSERT_TRUE(row["pae_error_mm"].is_number()) << row["row"];
+        EXPECT_EQ(row["pae_joins"].get<int>(), row["row"] == "real" ? 36 : 3) << row["row"];
+        const auto curve = row["pae_error_curve_mm"].get<std::vector<double>>();
+        ASSERT_EQ(curve.size(), 32u) << row["row"];
+        double all = 0, centre = 0;
+        for (size_t t = 0; t < 32; ++t) {
+            EXPECT_TRUE(std::isfinite(curve[t]) && curve[t] > 0) << row["row"] << " frame " << t;
+            all += curve[t] / 32;
+            if (t >= 11 && t < 21) centre += curve[t] / 10;
+        }
+        EXPECT_NEAR(row["pae_error_mm"].get<double>(), all, 1e-9 * all) << row["row"];
+        EXPECT_NEAR(row["pae_error_at_join_mm"].get<double>(), centre, 1e-9 * centre) << row["row"];
         for (const char* k : {"foot_skating_window", "foot_skating_whole"})
             EXPECT_TRUE(row[k].get<double>() >= 0 && row[k].get<double>() <= 1) << k;
     }
-    EXPECT_GE(tr["loops"]["seam_error_mm"].get<double>(), 0);
+    // The loops' seams: the clean-up closes a loop's seam (docs/cleanup.md: the frame after the last
+    // is the first again, its root's xz drift apart), so the seam error, frame T against frame 0
+    // moved by the drift, is zero (measured 1.2e-13 mm) while the step into frame T is a real step
+    // (measured 64.7 mm): the seam not drift-corrected, or taken from frame T - 1, fails.
+    EXPECT_LT(tr["loops"]["seam_error_mm"].get<double>(), 1e-6);
+    EXPECT_GT(tr["loops"]["seam_step_mm"].get<double>(), 1.0);
     const std::string md = read_file(*dir_ / "a.json.md");
     EXPECT_NE(md.find("| ours (generative, 3x) |"), std::string::npos);
     EXPECT_NE(md.find("### Transitions"), std::string::npos);
