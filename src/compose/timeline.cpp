@@ -12,6 +12,7 @@
 #include "core/atomic_file.h"
 #include "core/config_json.h"
 #include "core/error.h"
+#include "core/strict_json.h"
 
 namespace phasefusion::compose {
 namespace {
@@ -102,74 +103,14 @@ std::string read_text(const json& v, const std::string& source, const std::strin
     return v.get<std::string>();
 }
 
-// A timeline nests 4 levels (the object, "segments", a segment, its "mix"). Deeper input is refused
-// while it is parsed: nlohmann parses without recursion but writes (dump, which `shown` calls on a
-// wrong value) recursively, so a "mix" of 100,000 nested arrays overflowed the stack (a segfault
-// in `generate --timeline`; a hand-made input to fuzz_timeline, fuzz/regressions/timeline/).
+// A timeline nests 4 levels (the object, "segments", a segment, its "mix"); deeper input is refused
+// while it is parsed (core/strict_json.h; a "mix" of 100,000 nested arrays was a segfault in
+// `generate --timeline`, fuzz/regressions/timeline/), and so are repeated keys.
 constexpr int kMaxJsonDepth = 8;
 
-// nlohmann keeps the last of repeated keys without a word; a timeline with "seconds" twice is
-// more likely a copy-and-paste slip than a wish for the second value, so the parse refuses it,
-// naming the key by its path.
 json parse_json_object(const std::string& text, const std::string& source) {
-    struct Frame {
-        bool is_array = false;
-        size_t index  = 0;  // arrays: the element being read
-        std::string key;    // objects: the key being read
-        std::set<std::string> keys;
-    };
-    std::vector<Frame> stack;
-    auto finish_element = [&] {
-        if (!stack.empty() && stack.back().is_array) ++stack.back().index;
-    };
-    auto path_of_stack = [&] {
-        std::string path;
-        for (const Frame& f : stack)
-            path = f.is_array ? fmt::format("{}[{}]", path, f.index) : join_path(path, f.key);
-        return path;
-    };
-    auto check_depth = [&] {
-        PF_EXPECT_INPUT(stack.size() < static_cast<size_t>(kMaxJsonDepth),
-                        (Where{source, 0, path_of_stack()}),
-                        "nested deeper than {} levels; a timeline has at most 4 (the object, segments, a "
-                        "segment, its mix)",
-                        kMaxJsonDepth);
-    };
-    auto callback = [&](int /*depth*/, json::parse_event_t event, json& parsed) {
-        switch (event) {
-            case json::parse_event_t::object_start:
-                check_depth();
-                stack.push_back(Frame{});
-                break;
-            case json::parse_event_t::array_start:
-                check_depth();
-                stack.push_back(Frame{true, 0, {}, {}});
-                break;
-            case json::parse_event_t::key: {
-                Frame& top = stack.back();
-                top.key    = parsed.get<std::string>();
-                if (!top.keys.insert(top.key).second)
-                    PF_FAIL_INPUT((Where{source, 0, path_of_stack()}),
-                                  "repeated key; each key may appear once");
-                break;
-            }
-            case json::parse_event_t::object_end:
-            case json::parse_event_t::array_end:
-                stack.pop_back();
-                finish_element();
-                break;
-            case json::parse_event_t::value:
-                finish_element();
-                break;
-        }
-        return true;
-    };
-    json j;
-    try {
-        j = json::parse(text, callback);
-    } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
-        PF_FAIL_INPUT((Where{source, 0, ""}), "not valid JSON: {}", e.what());
-    }
+    const json j = parse_strict_json(text, source, kMaxJsonDepth,
+                                     "a timeline has at most 4 (the object, segments, a segment, its mix)");
     PF_EXPECT_INPUT(j.is_object(), (Where{source, 0, ""}),
                     "expected one JSON object with a \"segments\" array, got {}", shown(j));
     return j;

@@ -9,6 +9,7 @@ add_library(pf_core STATIC
     progress.cpp
     runtime.cpp
     sha256.cpp
+    strict_json.cpp
     training_resume.cpp)
 target_include_directories(pf_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(pf_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json)

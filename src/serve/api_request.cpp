@@ -7,18 +7,29 @@
 
 #include "core/config_json.h"
 #include "core/error.h"
+#include "core/strict_json.h"
 
 namespace phasefusion::serve {
 using nlohmann::json;
 
 namespace {
 
+// A body nests 4 levels (the object, "prompts", a prompt, its "mix"), as a timeline does: deeper
+// bodies and repeated keys are refused while parsing (core/strict_json.h), before anything writes
+// the JSON out again (the timeline parser below reads it re-dumped, which hid repeated keys and,
+// 16,000 levels deep, overflowed the stack).
+constexpr int kMaxBodyDepth = 8;
+
 json parse_body_object(const std::string& body) {
     json j;
     try {
-        j = json::parse(body);
-    } catch (const json::exception& e) {
-        PF_FAIL_INPUT((Where{"", 0, "body"}), "not JSON: {}", e.what());
+        j = parse_strict_json(body, "", kMaxBodyDepth,
+                              "a request has at most 4 (the object, prompts, a prompt, its mix)");
+    } catch (const Error& e) {
+        if (!e.where().field.empty()) throw;  // too deep, or a repeated key: the field is named
+        const std::string prefix = "not valid JSON: ", m = e.message();
+        PF_FAIL_INPUT((Where{"", 0, "body"}), "not JSON: {}",
+                      m.rfind(prefix, 0) == 0 ? m.substr(prefix.size()) : m);
     }
     PF_EXPECT_INPUT(j.is_object(), (Where{"", 0, "body"}), "must be a JSON object, got {}", j.type_name());
     return j;

@@ -216,6 +216,10 @@ TEST_F(ServeApi, MalformedBodiesAreClearErrors) {
                          {"text": "c", "seconds": 50}]})",
          "bad_request", "at most 120 s"},
         {R"({"prompts": [{"text": ")" + std::string(301, 'w') + R"("}]})", "bad_request", "prompts[0].text"},
+        {R"({"prompts": [{"text": "a", "seconds": 1, "seconds": 2}]})", "bad_request",
+         "prompts[0].seconds: repeated key"},
+        {R"({"steps": 2, "prompts": [{"text": "a"}], "steps": 3})", "bad_request", "steps: repeated key"},
+        {R"({"prompts": [{"text": "a", "mix": [[[[[[[[]]]]]]]]}]})", "bad_request", "nested deeper than 8"},
     };
     for (const auto& c : cases) {
         auto r = post("/v1/generate", c.body);

@@ -274,10 +274,16 @@ TEST(ServeFaults, IdleAndSlowConnectionsDoNotStarveOthers) {
     auto c = s.client(3);
     for (int i = 0; i < 20; ++i) {
         auto h = c->Get("/healthz");
-        ASSERT_TRUE(h) << "request " << i << ": /healthz got no answer within 3 s";
+        if (!h) {
+            ADD_FAILURE() << "request " << i << ": /healthz got no answer within 3 s";
+            break;
+        }
         EXPECT_EQ(h->status, 200);
         auto m = c->Get("/metrics");
-        ASSERT_TRUE(m);
+        if (!m) {
+            ADD_FAILURE() << "request " << i << ": /metrics got no answer within 3 s";
+            break;
+        }
         EXPECT_GE(json::parse(m->body)["connections"]["open"].get<int>(), 250);
     }
     stop = true;
