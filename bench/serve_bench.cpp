@@ -35,14 +35,15 @@ using Clock = std::chrono::steady_clock;
 const char* kUsage =
     "bench_serve --exe PHASEFUSION --model FILE [--requests 10000] [--concurrency 1,8,32]\n"
     "            [--bad-share 0.3] [--generate-share 0.05] [--generate196 20] [--workers 2] [--queue 32]\n"
-    "            [--idle-connections 200] [--slow-clients 50] [--probe-ms 20]\n"
+    "            [--idle-connections 200] [--slow-clients 50] [--probe-ms 20] [--hold-seconds 0]\n"
     "       bench_serve --exe PHASEFUSION --model FILE --stream-seconds 600 [--prompt-every 20]\n"
     "Starts `PHASEFUSION serve --port 0` on loopback and prints one JSON object. With --stream-seconds:\n"
     "holds one stream that long, a new prompt every --prompt-every seconds, and reports frames\n"
     "delivered against expected, the largest gap between frames and the joins' position jumps.\n"
     "--idle-connections and --slow-clients hold that many idle keep-alive connections and clients\n"
     "sending their headers a byte a second open for the whole run (reopened when the server closes\n"
-    "them), while GET /healthz is timed every --probe-ms on its own connection.\n";
+    "them), while GET /healthz is timed every --probe-ms on its own connection; --hold-seconds keeps\n"
+    "them (and the probe) going that long after the requests.\n";
 
 struct Args {
     std::string exe, model;
@@ -52,6 +53,7 @@ struct Args {
     int generate196 = 20, workers = 2, queue = 32;
     double stream_seconds = 0, prompt_every = 20;
     int idle_connections = 0, slow_clients = 0, probe_ms = 20;
+    double hold_seconds = 0;
 };
 
 [[noreturn]] void usage_error(const std::string& what) {
@@ -96,6 +98,8 @@ Args parse_args(int argc, char** argv) {
                 a.slow_clients = std::stoi(v);
             else if (k == "--probe-ms")
                 a.probe_ms = std::stoi(v);
+            else if (k == "--hold-seconds")
+                a.hold_seconds = std::stod(v);
             else if (k == "--concurrency") {
                 a.concurrency.clear();
                 size_t pos = 0;
@@ -587,6 +591,7 @@ int main(int argc, char** argv) {
                                                ? static_cast<double>(rss_end - g_rss_after_first_1000) /
                                                      static_cast<double>(g_rss_after_first_1000.load())
                                                : 0.0;
+    if (a.hold_seconds > 0) std::this_thread::sleep_for(std::chrono::duration<double>(a.hold_seconds));
     background.stop();
     out["background"] = background.report();
     // Generation of 196 frames (9.8 s at 20 fps, 50 DDIM steps), one at a time.

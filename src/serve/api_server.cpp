@@ -523,6 +523,7 @@ int ApiServer::bind() {
     }
     PF_EXPECT_INPUT(I.port > 0, (Where{"", 0, "--port"}),
                     "cannot listen on {}:{} (in use, or not an address here)", I.opts.host, I.opts.port);
+    I.http.widen_backlog();
     return I.port;
 }
 

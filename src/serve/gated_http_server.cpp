@@ -141,6 +141,10 @@ void GatedHttpServer::shut_down_connections() {
     }
 }
 
+void GatedHttpServer::widen_backlog() {
+    if (svr_sock_ != INVALID_SOCKET) (void)::listen(svr_sock_, limits_.listen_backlog);
+}
+
 bool GatedHttpServer::process_and_close_socket(socket_t sock) {
     // httplib writes a response's headers and body apart: without this, Nagle's algorithm holds
     // the body until the client's delayed ACK, 40 ms on Linux, for every small answer.

@@ -15,6 +15,7 @@ struct GatedServerLimits {
     double body_timeout_s           = 30;  // the whole body
     double write_timeout_s          = 10;
     int max_requests_per_connection = 100;
+    int listen_backlog              = 1024;
 };
 
 // httplib::Server with its connections kept in a ConnectionGate instead of a thread each: httplib
@@ -27,6 +28,10 @@ class GatedHttpServer : public httplib::Server {
     explicit GatedHttpServer(const GatedServerLimits& limits);
     ~GatedHttpServer() override;
 
+    // After bind: httplib listens with a backlog of 5 (CPPHTTPLIB_LISTEN_BACKLOG, compiled into
+    // Debian's library), so a burst of a few more connections than that waits a second for the
+    // SYN to be sent again. listen() again on the bound socket raises it to limits.listen_backlog.
+    void widen_backlog();
     // After listen_after_bind returns: closes what is parked, lets the requests being answered
     // finish, joins the workers.
     void shut_down_connections();

@@ -77,10 +77,16 @@ class InProcessServer {
 
 // A stream's events as its reader gets them, read on a thread until `end` or `max_frames`.
 struct StreamReader {
-    std::vector<json> frames;
+    std::vector<json> frames;  // read them after thread.join(); frame_count() before
     std::string end_reason;
     int status = 0;
+    mutable std::mutex mutex;
     std::thread thread;
+
+    size_t frame_count() const {
+        std::lock_guard lock(mutex);
+        return frames.size();
+    }
 
     StreamReader(const InProcessServer& s, const std::string& id, size_t max_frames) {
         thread = std::thread([this, &s, id, max_frames] {
@@ -95,9 +101,11 @@ struct StreamReader {
                     const auto nl          = ev.find('\n');
                     const std::string name = ev.substr(7, nl - 7);
                     const json d           = json::parse(ev.substr(nl + 7));
+                    std::lock_guard lock(mutex);
                     if (name == "frame") frames.push_back(d);
                     if (name == "end") end_reason = d["reason"];
                 }
+                std::lock_guard lock(mutex);
                 return frames.size() < max_frames && end_reason.empty();
             });
             status = r ? r->status : -1;
@@ -129,7 +137,7 @@ TEST(ServeFaults, AFailingStreamSegmentClosesThatStreamAndNothingElse) {
     {
         // The reader is there when the failure comes: a new prompt whose segment fails.
         StreamReader failing(s, bad, 100000);
-        for (int i = 0; i < 500 && failing.frames.size() < 5; ++i) std::this_thread::sleep_for(10ms);
+        for (int i = 0; i < 500 && failing.frame_count() < 5; ++i) std::this_thread::sleep_for(10ms);
         auto p = s.client()->Post(("/v1/streams/" + bad + "/prompt").c_str(), R"({"text": "a person FAILs"})",
                                   kJson);
         ASSERT_TRUE(p);
