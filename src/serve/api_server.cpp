@@ -121,11 +121,11 @@ struct ApiServer::Impl {
     // queued or running job, and some for everything quick (/healthz, /metrics, files).
     static GatedServerLimits http_limits(const ServeLimits& L) {
         GatedServerLimits h;
-        h.workers               = L.max_streams + L.queue_capacity + L.workers + 8;
-        h.gate.max_connections  = L.max_connections;
-        h.gate.header_timeout_s = L.header_timeout_s;
-        h.gate.idle_timeout_s   = L.keep_alive_timeout_s;
-        h.gate.max_header_bytes = 16 * 1024;
+        h.workers                     = L.max_streams + L.queue_capacity + L.workers + 8;
+        h.gate.max_connections        = L.max_connections;
+        h.gate.request_read_timeout_s = L.request_read_timeout_s;
+        h.gate.idle_timeout_s         = L.keep_alive_timeout_s;
+        h.gate.max_header_bytes       = 16 * 1024;
         return h;
     }
 
@@ -163,7 +163,7 @@ struct ApiServer::Impl {
                            {"max_denoiser_calls", L.max_denoiser_calls},
                            {"max_decoded_rows", L.max_decoded_rows},
                            {"max_connections", L.max_connections},
-                           {"header_timeout_s", L.header_timeout_s},
+                           {"request_read_timeout_s", L.request_read_timeout_s},
                            {"keep_alive_timeout_s", L.keep_alive_timeout_s}}},
                          {"defaults",
                           {{"seconds", model::kDefaultSegmentSeconds},

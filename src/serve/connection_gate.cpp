@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 
@@ -82,7 +83,7 @@ void ConnectionGate::admit(int fd) {
     }
     ++open_;
     // A new connection has its headers' time from the start: it has no idle time to spend.
-    incoming_.push_back({std::move(c), Clock::now() + seconds(limits_.header_timeout_s), true});
+    incoming_.push_back({std::move(c), Clock::now() + seconds(limits_.request_read_timeout_s), true});
     lock.unlock();
     wake();
 }
@@ -94,7 +95,7 @@ void ConnectionGate::park(std::unique_ptr<Connection> c) {
         return;
     }
     const bool started = !c->pending.empty();
-    const auto limit   = started ? limits_.header_timeout_s : limits_.idle_timeout_s;
+    const auto limit   = started ? limits_.request_read_timeout_s : limits_.idle_timeout_s;
     incoming_.push_back({std::move(c), Clock::now() + seconds(limit), started});
     lock.unlock();
     wake();
@@ -135,11 +136,68 @@ void ConnectionGate::wake() {
     (void)!::write(wake_fd_[1], &b, 1);
 }
 
+namespace {
+
+std::string lowercase(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return s;
+}
+
+std::string trimmed(const std::string& s) {
+    const size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+}
+
+}  // namespace
+
 bool ConnectionGate::has_whole_headers(const std::string& bytes) {
     // Blank lines before a request line are allowed (RFC 9112 2.2); the end of the headers is the
     // first empty line after some text.
     const size_t start = bytes.find_first_not_of("\r\n");
     return start != std::string::npos && bytes.find("\r\n\r\n", start) != std::string::npos;
+}
+
+bool ConnectionGate::request_ready(Connection& c) const {
+    std::string& b     = c.pending;
+    const size_t start = b.find_first_not_of("\r\n");
+    if (start == std::string::npos) return false;
+    const size_t end = b.find("\r\n\r\n", start);
+    if (end == std::string::npos) return false;
+    // The body's length, so that a slow body waits here too and not in a worker.
+    size_t length       = 0;
+    size_t expect_begin = std::string::npos, expect_end = 0;
+    for (size_t line = b.find("\r\n", start) + 2; line < end + 2;) {
+        const size_t next      = b.find("\r\n", line);
+        const std::string text = b.substr(line, next - line);
+        const size_t colon     = text.find(':');
+        if (colon != std::string::npos) {
+            const std::string name  = lowercase(trimmed(text.substr(0, colon)));
+            const std::string value = trimmed(text.substr(colon + 1));
+            if (name == "content-length") {
+                if (value.empty() || value.find_first_not_of("0123456789") != std::string::npos ||
+                    value.size() > 12)
+                    return true;  // httplib answers 400
+                length = std::stoull(value);
+            } else if (name == "transfer-encoding") {
+                return true;  // chunked: read by the worker, within its body deadline
+            } else if (name == "expect" && lowercase(value) == "100-continue") {
+                expect_begin = line;
+                expect_end   = next + 2;
+            }
+        }
+        line = next + 2;
+    }
+    if (length > limits_.max_body_bytes) return true;  // httplib answers 413 without reading it
+    if (b.size() >= end + 4 + length) return true;
+    if (expect_begin != std::string::npos) {
+        // The client waits for leave to send its body: the gate gives it (the request goes on
+        // without the header, so that httplib does not answer it a second time).
+        b.erase(expect_begin, expect_end - expect_begin);
+        static const std::string kContinue = "HTTP/1.1 100 Continue\r\n\r\n";
+        (void)::send(c.fd, kContinue.data(), kContinue.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    }
+    return false;
 }
 
 ConnectionGate::Step ConnectionGate::read_some(Parked& p, int& status) {
@@ -154,16 +212,17 @@ ConnectionGate::Step ConnectionGate::read_some(Parked& p, int& status) {
         }
         if (!p.in_request) {
             p.in_request = true;
-            p.deadline   = Clock::now() + seconds(limits_.header_timeout_s);
+            p.deadline   = Clock::now() + seconds(limits_.request_read_timeout_s);
         }
         p.connection->pending.append(buf, static_cast<size_t>(n));
-        if (has_whole_headers(p.connection->pending)) return Step::Ready;
-        if (p.connection->pending.size() > limits_.max_header_bytes) {
+        if (request_ready(*p.connection)) return Step::Ready;
+        if (!has_whole_headers(p.connection->pending) &&
+            p.connection->pending.size() > limits_.max_header_bytes) {
             status = 431;
             return Step::Drop;
         }
     }
-    return has_whole_headers(p.connection->pending) ? Step::Ready : Step::Wait;
+    return request_ready(*p.connection) ? Step::Ready : Step::Wait;
 }
 
 void ConnectionGate::run() {
@@ -184,7 +243,7 @@ void ConnectionGate::run() {
         fds.assign(1, pollfd{wake_fd_[0], POLLIN, 0});
         std::vector<Parked> waiting;
         for (auto& p : parked) {
-            if (has_whole_headers(p.connection->pending)) {
+            if (request_ready(*p.connection)) {
                 ready.push_back(std::move(p.connection));
             } else if (now >= p.deadline) {
                 if (p.in_request)
@@ -236,8 +295,9 @@ void ConnectionGate::run() {
         parked.swap(waiting);
         // Uncounted before the client can see the close, so that open() never lags behind it.
         for (auto& [c, status] : answered) {
-            const std::string bytes = gate_response(
-                status, status == 408 ? "the request's headers took too long" : "the request's headers are too large");
+            const std::string bytes =
+                gate_response(status, status == 408 ? "the request's headers took too long"
+                                                    : "the request's headers are too large");
             forget(1);
             send_and_close(c->fd, bytes);
         }

@@ -21,17 +21,19 @@ struct Connection {
 };
 
 struct GateLimits {
-    int max_connections     = 512;  // open at once, parked or served; beyond: 503 and closed
-    double header_timeout_s = 10;   // from the first byte of a request to the end of its headers
-    double idle_timeout_s   = 5;    // a kept-alive connection with no new request
-    size_t max_header_bytes = 16 * 1024;
+    int max_connections           = 512;  // open at once, parked or served; beyond: 503 and closed
+    double request_read_timeout_s = 10;   // from the first byte of a request to the end of its body
+    double idle_timeout_s         = 5;    // a kept-alive connection with no new request
+    size_t max_header_bytes       = 16 * 1024;
+    size_t max_body_bytes         = 64 * 1024;  // a longer one is dispatched at once (and refused, 413)
 };
 
 // Where connections wait while no request of theirs is ready: one thread polls all of them, so
-// that an idle keep-alive connection or a client sending its headers a byte at a time holds no
-// worker. A connection whose headers are complete is handed to `dispatch` (a worker then answers
-// it and parks it again, or drops it). Headers that take longer than header_timeout_s get 408,
-// more than max_header_bytes 431; idle connections are closed after idle_timeout_s.
+// that an idle keep-alive connection or a client sending its request a byte at a time holds no
+// worker. A connection whose request has all come (headers and Content-Length body) is handed to
+// `dispatch` (a worker then answers it and parks it again, or drops it). A request that takes
+// longer than request_read_timeout_s from its first byte gets 408, headers over max_header_bytes 431;
+// idle connections are closed after idle_timeout_s.
 class ConnectionGate {
   public:
     using Dispatch = std::function<void(std::unique_ptr<Connection>)>;
@@ -67,6 +69,8 @@ class ConnectionGate {
     enum class Step { Wait, Ready, Drop };
     Step read_some(Parked& p, int& status);
     static bool has_whole_headers(const std::string& bytes);
+    // Its headers and its body (Content-Length) have all come; answers Expect: 100-continue.
+    bool request_ready(Connection& c) const;
 
     const GateLimits limits_;
     Dispatch dispatch_;

@@ -26,9 +26,9 @@ struct ServeLimits {
     long max_denoiser_calls = 400;
     long max_decoded_rows   = 15000;
     // Connections (serve/connection_gate.h): idle and slow ones wait in the gate, not in a thread.
-    int max_connections         = 512;
-    double header_timeout_s     = 10;
-    double keep_alive_timeout_s = 5;
+    int max_connections           = 512;
+    double request_read_timeout_s = 10;
+    double keep_alive_timeout_s   = 5;
 };
 
 }  // namespace phasefusion::serve

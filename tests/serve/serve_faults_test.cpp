@@ -257,11 +257,12 @@ int connect_and_send(int port, const std::string& bytes) {
 }
 
 // Issue 28's starvation: 200 idle keep-alive connections and 50 clients sending their headers a
-// byte a second used to hold every thread of the pool (34 here), so that /healthz got none.
+// byte a second used to hold every thread of the pool (34 here), so that /healthz got none; so
+// would 40 clients sending a body a byte a second.
 TEST(ServeFaults, IdleAndSlowConnectionsDoNotStarveOthers) {
-    serve::ServeLimits l   = small_limits();
-    l.keep_alive_timeout_s = 30;  // idle connections stay for the whole test
-    l.header_timeout_s     = 30;
+    serve::ServeLimits l     = small_limits();
+    l.keep_alive_timeout_s   = 30;  // idle connections stay for the whole test
+    l.request_read_timeout_s = 30;
     InProcessServer s(l, 1);
     std::vector<int> fds;
     for (int i = 0; i < 200; ++i) {
@@ -272,6 +273,9 @@ TEST(ServeFaults, IdleAndSlowConnectionsDoNotStarveOthers) {
     }
     std::vector<int> slow;
     for (int i = 0; i < 50; ++i) slow.push_back(connect_and_send(s.port(), "GET /healthz HTTP/1.1\r\nHo"));
+    // And 40 whose headers are whole but whose body crawls: more than the 34 threads too.
+    for (int i = 0; i < 40; ++i)
+        slow.push_back(connect_and_send(s.port(), "POST /v1/generate HTTP/1.1\r\nContent-Length: 500\r\n\r\n{"));
     std::atomic<bool> stop{false};
     std::thread dripper([&] {
         while (!stop) {
@@ -292,7 +296,7 @@ TEST(ServeFaults, IdleAndSlowConnectionsDoNotStarveOthers) {
             ADD_FAILURE() << "request " << i << ": /metrics got no answer within 3 s";
             break;
         }
-        EXPECT_GE(json::parse(m->body)["connections"]["open"].get<int>(), 250);
+        EXPECT_GE(json::parse(m->body)["connections"]["open"].get<int>(), 290);
     }
     stop = true;
     dripper.join();

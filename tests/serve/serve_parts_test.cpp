@@ -339,10 +339,11 @@ TEST(StreamRegistry, IdleAndFailedStreamsAreReaped) {
 struct GateRig {
     serve::GateLimits limits = [] {
         serve::GateLimits l;
-        l.max_connections  = 3;
-        l.header_timeout_s = 0.3;
-        l.idle_timeout_s   = 0.3;
-        l.max_header_bytes = 1024;
+        l.max_connections        = 3;
+        l.request_read_timeout_s = 0.3;
+        l.idle_timeout_s         = 0.3;
+        l.max_header_bytes       = 1024;
+        l.max_body_bytes         = 4096;
         return l;
     }();
     std::mutex m;
@@ -397,6 +398,47 @@ TEST(ConnectionGate, HeadersThatComeAByteAtATimeAreDispatchedOnceWhole) {
     ASSERT_EQ(rig.dispatched.size(), 1u);
     EXPECT_EQ(rig.dispatched[0]->pending, head + "\nGET /next");
     ::close(c);
+}
+
+TEST(ConnectionGate, ASlowBodyWaitsInTheGateToo) {
+    GateRig rig;
+    const int c = rig.connect();
+    send_text(c, "POST /v1/generate HTTP/1.1\r\nContent-Length: 10\r\n\r\n12345");
+    EXPECT_FALSE(rig.wait_dispatched(1, 100ms)) << "dispatched before the body came";
+    send_text(c, "67890");
+    ASSERT_TRUE(rig.wait_dispatched(1));
+    std::lock_guard lock(rig.m);
+    EXPECT_EQ(rig.dispatched[0]->pending,
+              "POST /v1/generate HTTP/1.1\r\nContent-Length: 10\r\n\r\n1234567890");
+    ::close(c);
+}
+
+TEST(ConnectionGate, ExpectContinueIsAnsweredAndTheHeaderDropped) {
+    GateRig rig;
+    const int c = rig.connect();
+    send_text(c, "POST / HTTP/1.1\r\nExpect: 100-continue\r\nContent-Length: 3\r\n\r\n");
+    char buf[64] = {};
+    timeval tv{5, 0};
+    ::setsockopt(c, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    const ssize_t n = ::recv(c, buf, sizeof buf - 1, 0);
+    EXPECT_EQ(std::string(buf, n > 0 ? static_cast<size_t>(n) : 0), "HTTP/1.1 100 Continue\r\n\r\n");
+    send_text(c, "abc");
+    ASSERT_TRUE(rig.wait_dispatched(1));
+    std::lock_guard lock(rig.m);
+    EXPECT_EQ(rig.dispatched[0]->pending, "POST / HTTP/1.1\r\nContent-Length: 3\r\n\r\nabc");
+    ::close(c);
+}
+
+TEST(ConnectionGate, ABodyOverTheLimitOrChunkedGoesOnAtItsHeaders) {
+    GateRig rig;
+    const int big = rig.connect();
+    send_text(big, "POST / HTTP/1.1\r\nContent-Length: 999999\r\n\r\n");  // httplib answers 413
+    ASSERT_TRUE(rig.wait_dispatched(1));
+    const int chunked = rig.connect();
+    send_text(chunked, "POST / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n");
+    ASSERT_TRUE(rig.wait_dispatched(2));
+    ::close(big);
+    ::close(chunked);
 }
 
 TEST(ConnectionGate, HeadersPastTheirDeadlineGet408) {
