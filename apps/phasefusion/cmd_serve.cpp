@@ -1,5 +1,4 @@
 // `phasefusion serve`: the text-to-motion HTTP API and the viewer (docs/serve.md).
-#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -88,18 +87,8 @@ RunFn setup_serve(CLI::App& app) {
                       o.web_dir.string());
         std::fprintf(stdout, "listening on http://%s:%d\n", o.host.c_str(), port);
         std::fflush(stdout);
-        // SIGINT/SIGTERM set a flag (core/cancel.h); this thread turns it into a graceful stop.
-        std::atomic<bool> done{false};
-        std::thread watcher([&] {
-            while (!done && !cancel_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-            if (!done) {
-                log::info("serve", "stopping: draining the jobs in flight");
-                server.stop();
-            }
-        });
-        server.run();
-        done = true;
-        watcher.join();
+        // SIGINT/SIGTERM set a flag (core/cancel.h), which run_until turns into a graceful stop.
+        server.run_until([] { return cancel_requested(); });
         log::info("serve", "stopped");
         return 0;
     };

@@ -534,6 +534,22 @@ void ApiServer::run() {
     impl_->queue->stop();
 }
 
+void ApiServer::run_until(const std::function<bool()>& stop_requested) {
+    // Written here after run() returns and read by the watcher: atomic (issue 28 found a plain
+    // bool in its place).
+    std::atomic<bool> done{false};
+    std::thread watcher([&] {
+        while (!done && !stop_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        if (!done) {
+            log::info("serve", "stopping: draining the jobs in flight");
+            stop();
+        }
+    });
+    run();
+    done = true;
+    watcher.join();
+}
+
 void ApiServer::stop() {
     impl_->draining = true;
     if (impl_->streams) impl_->streams->close_all("shutting down");

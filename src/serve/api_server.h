@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,6 +35,9 @@ class ApiServer {
     int bind();
     // Serves until stop(); then lets the jobs in flight finish and returns.
     void run();
+    // run(), with a thread that polls `stop_requested` every 100 ms and calls stop() when it turns
+    // true (`serve` passes the SIGINT/SIGTERM flag).
+    void run_until(const std::function<bool()>& stop_requested);
     // From any thread, a signal watcher included: answers 503 to new work, ends the streams and
     // stops listening.
     void stop();

@@ -89,6 +89,12 @@ int threads_per_local_rank(int n_ranks) {
 }
 
 int run_local_ranks(int n_ranks, std::string_view command) {
+    return run_local_ranks(n_ranks, command, [](pid_t& pid, char* const argv[], char* const envp[]) {
+        return ::posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, argv, envp);
+    });
+}
+
+int run_local_ranks(int n_ranks, std::string_view command, const RankSpawner& spawn) {
     PF_EXPECT_INPUT(n_ranks >= 1, (Where{"", 0, "--nproc"}), "must be at least 1");
     const std::vector<std::string> args = own_arguments();
     PF_CHECK(!args.empty(), "cannot read /proc/self/cmdline");
@@ -122,7 +128,7 @@ int run_local_ranks(int n_ranks, std::string_view command) {
         for (auto& kv : env) envp.push_back(kv.data());
         envp.push_back(nullptr);
         pid_t pid    = -1;
-        const int rc = ::posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, argv.data(), envp.data());
+        const int rc = spawn(pid, argv.data(), envp.data());
         if (rc != 0) {
             // Reaped too, so that no zombie outlives the failed launch.
             for (int k = 0; k < r; ++k) ::kill(pids[k], SIGKILL);

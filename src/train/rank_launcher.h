@@ -2,6 +2,9 @@
 
 // The torch-free half of data-parallel training: where this process stands in a run (the launcher
 // variables torchrun sets) and `--nproc N` on one machine, which starts the N ranks itself.
+#include <sys/types.h>
+
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -27,6 +30,11 @@ std::optional<RankEnvironment> rank_environment();
 // on their own, with their own errors, and are killed after that; the message names the rank and
 // how it ended. SIGINT or SIGTERM to this process is passed on to the ranks.
 int run_local_ranks(int n_ranks, std::string_view command);
+
+// How run_local_ranks starts a rank: posix_spawn's contract (0 and the pid, or an errno). Tests
+// give one that fails, to check that a failed launch leaves no rank running or unreaped.
+using RankSpawner = std::function<int(pid_t& pid, char* const argv[], char* const envp[])>;
+int run_local_ranks(int n_ranks, std::string_view command, const RankSpawner& spawn);
 
 // This process's threads split over `n_ranks` (at least 1 each).
 int threads_per_local_rank(int n_ranks);

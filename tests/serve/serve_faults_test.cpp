@@ -165,6 +165,35 @@ TEST(ServeFaults, AFailingStreamSegmentClosesThatStreamAndNothingElse) {
     EXPECT_TRUE(s.stop_within(20s)) << "the server does not stop after a stream's segment failed";
 }
 
+// What `serve` runs: run_until with the signal flag. It returns when the flag turns true, and
+// when something else stops the server (then its watcher is still polling while run_until ends:
+// under the tsan preset a plain bool between the two is a reported race, issue 28's `done`).
+TEST(ServeFaults, RunUntilReturnsWhenAskedAndWhenStoppedOtherwise) {
+    for (const bool by_flag : {true, false}) {
+        SCOPED_TRACE(by_flag ? "by its flag" : "by stop()");
+        serve::ServeOptions o;
+        o.host  = "127.0.0.1";
+        o.port  = 0;
+        o.model = bundled_model();
+        std::vector<std::unique_ptr<serve::GenerationWorker>> workers;
+        workers.push_back(std::make_unique<FaultyModelWorker>(serve::ModelWorker::load(o.model)));
+        serve::ApiServer server(o, std::move(workers));
+        const int port = server.bind();
+        std::atomic<bool> asked{false};
+        auto served = std::async(std::launch::async, [&] { server.run_until([&] { return asked.load(); }); });
+        httplib::Client c("127.0.0.1", port);
+        c.set_read_timeout(5, 0);
+        auto h = c.Get("/healthz");
+        ASSERT_TRUE(h);
+        EXPECT_EQ(h->status, 200);
+        if (by_flag)
+            asked = true;
+        else
+            server.stop();
+        EXPECT_EQ(served.wait_for(20s), std::future_status::ready) << "run_until did not return";
+    }
+}
+
 TEST(ServeFaults, ATimedOutRequestsJobIsCancelledAndFreesItsWorker) {
     serve::ServeLimits l = small_limits();
     l.request_timeout_s  = 1;
@@ -275,7 +304,8 @@ TEST(ServeFaults, IdleAndSlowConnectionsDoNotStarveOthers) {
     for (int i = 0; i < 50; ++i) slow.push_back(connect_and_send(s.port(), "GET /healthz HTTP/1.1\r\nHo"));
     // And 40 whose headers are whole but whose body crawls: more than the 34 threads too.
     for (int i = 0; i < 40; ++i)
-        slow.push_back(connect_and_send(s.port(), "POST /v1/generate HTTP/1.1\r\nContent-Length: 500\r\n\r\n{"));
+        slow.push_back(
+            connect_and_send(s.port(), "POST /v1/generate HTTP/1.1\r\nContent-Length: 500\r\n\r\n{"));
     std::atomic<bool> stop{false};
     std::thread dripper([&] {
         while (!stop) {

@@ -1,0 +1,2 @@
+pf_add_test_executable(test_train_launch unit rank_launcher_test.cpp)
+target_link_libraries(test_train_launch PRIVATE pf_train_launch)
