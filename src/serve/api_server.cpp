@@ -125,7 +125,7 @@ struct ApiServer::Impl {
         h.gate.max_connections        = L.max_connections;
         h.gate.request_read_timeout_s = L.request_read_timeout_s;
         h.gate.idle_timeout_s         = L.keep_alive_timeout_s;
-        h.gate.max_header_bytes       = 16 * 1024;
+        h.gate.max_body_bytes         = L.max_body_bytes;
         return h;
     }
 
