@@ -115,7 +115,11 @@ struct ApiServer::Impl {
     std::atomic<bool> draining{false};
     int port = -1;
 
-    explicit Impl(ServeOptions o) : opts(std::move(o)), web(opts.web_dir), http(http_limits(opts.limits)) {}
+    // The gate's own answers count under the route "connection".
+    explicit Impl(ServeOptions o)
+        : opts(std::move(o)), web(opts.web_dir), http(http_limits(opts.limits), [this](int status) {
+              metrics.count_request("connection", status);
+          }) {}
 
     // Threads for requests whose headers have come: a reader per stream, a waiting caller per
     // queued or running job, and some for everything quick (/healthz, /metrics, files).

@@ -56,8 +56,8 @@ std::string gate_response(int status, const std::string& message) {
         status, reason_of(status), body.size(), body);
 }
 
-ConnectionGate::ConnectionGate(const GateLimits& limits, Dispatch dispatch)
-    : limits_(limits), dispatch_(std::move(dispatch)) {
+ConnectionGate::ConnectionGate(const GateLimits& limits, Dispatch dispatch, OnAnswer on_answer)
+    : limits_(limits), dispatch_(std::move(dispatch)), on_answer_(std::move(on_answer)) {
     PF_CHECK(::pipe2(wake_fd_, O_CLOEXEC | O_NONBLOCK) == 0, "pipe2: {}", std::strerror(errno));
     poller_ = std::thread([this] { run(); });
 }
@@ -76,6 +76,7 @@ void ConnectionGate::admit(int fd) {
         ++refused_;
         const bool stopping = stopping_;
         lock.unlock();
+        if (on_answer_) on_answer_(503);
         send_and_close(fd, gate_response(503, stopping ? "the server is stopping"
                                                        : fmt::format("{} connections are open; retry later",
                                                                      limits_.max_connections)));
@@ -299,6 +300,7 @@ void ConnectionGate::run() {
                 gate_response(status, status == 408 ? "the request's headers took too long"
                                                     : "the request's headers are too large");
             forget(1);
+            if (on_answer_) on_answer_(status);
             send_and_close(c->fd, bytes);
         }
         forget(static_cast<int>(dropped.size()));

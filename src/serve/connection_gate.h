@@ -37,8 +37,10 @@ struct GateLimits {
 class ConnectionGate {
   public:
     using Dispatch = std::function<void(std::unique_ptr<Connection>)>;
+    // Each status the gate answers itself (408, 431, 503), for the server's counters.
+    using OnAnswer = std::function<void(int status)>;
 
-    ConnectionGate(const GateLimits& limits, Dispatch dispatch);
+    ConnectionGate(const GateLimits& limits, Dispatch dispatch, OnAnswer on_answer = nullptr);
     ~ConnectionGate();  // stop()
     ConnectionGate(const ConnectionGate&)            = delete;
     ConnectionGate& operator=(const ConnectionGate&) = delete;
@@ -74,6 +76,7 @@ class ConnectionGate {
 
     const GateLimits limits_;
     Dispatch dispatch_;
+    OnAnswer on_answer_;
     mutable std::mutex mutex_;
     std::vector<Parked> incoming_;  // admitted or parked since the poller last looked
     int open_       = 0;

@@ -118,14 +118,17 @@ class ConnectionStream final : public httplib::Stream {
 
 }  // namespace
 
-GatedHttpServer::GatedHttpServer(const GatedServerLimits& limits)
+GatedHttpServer::GatedHttpServer(const GatedServerLimits& limits, ConnectionGate::OnAnswer on_gate_answer)
     : limits_(limits),
       pool_(std::make_unique<httplib::ThreadPool>(static_cast<size_t>(limits.workers))),
-      gate_(limits.gate, [this](std::unique_ptr<Connection> c) {
-          // std::function needs a copyable callable: the connection travels as a raw pointer.
-          Connection* raw = c.release();
-          pool_->enqueue([this, raw] { serve(std::unique_ptr<Connection>(raw)); });
-      }) {
+      gate_(
+          limits.gate,
+          [this](std::unique_ptr<Connection> c) {
+              // std::function needs a copyable callable: the connection travels as a raw pointer.
+              Connection* raw = c.release();
+              pool_->enqueue([this, raw] { serve(std::unique_ptr<Connection>(raw)); });
+          },
+          std::move(on_gate_answer)) {
     new_task_queue = [] { return new InlineQueue; };
 }
 

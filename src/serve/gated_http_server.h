@@ -25,7 +25,8 @@ struct GatedServerLimits {
 // bounds nothing but the connection cap, and the pool serves only requests that are ready.
 class GatedHttpServer : public httplib::Server {
   public:
-    explicit GatedHttpServer(const GatedServerLimits& limits);
+    explicit GatedHttpServer(const GatedServerLimits& limits,
+                             ConnectionGate::OnAnswer on_gate_answer = nullptr);
     ~GatedHttpServer() override;
 
     // After bind: httplib listens with a backlog of 5 (CPPHTTPLIB_LISTEN_BACKLOG, compiled into

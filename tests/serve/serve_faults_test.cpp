@@ -350,6 +350,11 @@ TEST(ServeFaults, ConnectionsBeyondTheCapAre503) {
     r = s.client(3)->Get("/healthz");
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 200);
+    // The gate's answer is counted like any other.
+    const json m = json::parse(s.client(3)->Get("/metrics")->body);
+    EXPECT_EQ(m["requests"]["by_route"]["connection"], 1);
+    EXPECT_EQ(m["requests"]["by_status"]["503"], 1);
+    EXPECT_EQ(m["connections"]["refused"], 1);
 }
 
 }  // namespace

@@ -349,10 +349,16 @@ struct GateRig {
     std::mutex m;
     std::condition_variable cv;
     std::vector<std::unique_ptr<serve::Connection>> dispatched;
-    serve::ConnectionGate gate{limits, [this](std::unique_ptr<serve::Connection> c) {
+    std::vector<int> answered;  // statuses the gate answered itself
+    serve::ConnectionGate gate{limits,
+                               [this](std::unique_ptr<serve::Connection> c) {
                                    std::lock_guard lock(m);
                                    dispatched.push_back(std::move(c));
                                    cv.notify_all();
+                               },
+                               [this](int status) {
+                                   std::lock_guard lock(m);
+                                   answered.push_back(status);
                                }};
 
     // The client's end of a new connection admitted to the gate.
@@ -448,7 +454,9 @@ TEST(ConnectionGate, HeadersPastTheirDeadlineGet408) {
     const std::string answer = read_all(c);
     EXPECT_EQ(answer.rfind("HTTP/1.1 408", 0), 0u) << answer;
     EXPECT_NE(answer.find("\"request_timeout\""), std::string::npos) << answer;
+    std::lock_guard lock(rig.m);
     EXPECT_TRUE(rig.dispatched.empty());
+    EXPECT_EQ(rig.answered, std::vector<int>{408});
     EXPECT_EQ(rig.gate.open(), 0);
     ::close(c);
 }
