@@ -44,9 +44,7 @@ json generated_provenance_json(const GeneratedMotion& m, const GenerateRequest& 
     const int frames  = m.joints.n_frames;
     const auto& first = q.segments.front();
     // Steps per sampling, what a replay passes back: DDPM always runs all of its schedule.
-    int n_samplings = 0;
-    for (const auto& s : q.segments) n_samplings += s.mix_text.empty() ? 1 : 2;
-    const int steps = q.ddpm ? m.n_denoiser_calls / std::max(1, n_samplings) : q.steps;
+    const int steps = q.ddpm ? m.n_denoiser_calls / std::max(1, q.n_samplings()) : q.steps;
     json request    = {{"text", first.text},
                        {"frames", frames},
                        {"seconds", frames / q.fps},

@@ -99,6 +99,12 @@ std::vector<float> TextToMotion::text_feature(const std::string& text) const {
     return impl_->backend->text_feature(text);
 }
 
+int GenerateRequest::n_samplings() const {
+    int n = 0;
+    for (const auto& s : segments) n += s.mix_text.empty() ? 1 : 2;
+    return n;
+}
+
 GenerateRequest GenerateRequest::single(std::string text, int n_frames, uint64_t seed) {
     GenerateRequest q;
     PromptSegment s;
@@ -313,11 +319,9 @@ motion::FeatureFrames GeneratePipeline::decode_segment(const std::vector<float>&
 // Stage 2, sample: phase parameters per segment [3, M], in order, each later segment from the pose
 // its predecessor reaches at the join.
 std::vector<std::vector<float>> GeneratePipeline::sample(const TimelinePlan& p, int& n_denoiser_calls) const {
-    const auto& q  = q_;
-    const size_t n = q.segments.size();
-    int n_prompts  = 0;
-    for (const auto& s : q.segments) n_prompts += s.mix_text.empty() ? 1 : 2;
-    const int total_steps = n_prompts * (q.ddpm ? backend_.diffusion_steps() : q.steps);
+    const auto& q         = q_;
+    const size_t n        = q.segments.size();
+    const int total_steps = q.n_samplings() * (q.ddpm ? backend_.diffusion_steps() : q.steps);
     int done              = 0;
     GenerateRequest opts  = q;
     opts.on_step          = [&](int, int) {

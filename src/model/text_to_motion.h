@@ -105,6 +105,8 @@ struct GenerateRequest {
     std::function<void(int done, int total)> on_step;
 
     static GenerateRequest single(std::string text, int n_frames, uint64_t seed = 0);
+    // Diffusion samplings it runs: one per segment, two for a segment with a mix.
+    int n_samplings() const;
 };
 
 struct GeneratedSegment {

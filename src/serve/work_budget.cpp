@@ -8,11 +8,9 @@ namespace phasefusion::serve {
 
 RequestWork work_of(const model::GenerateRequest& q) {
     RequestWork w;
-    int n_out = 0;
-    for (const auto& s : q.segments) {
-        w.denoiser_calls += static_cast<long>(s.mix_text.empty() ? 1 : 2) * q.steps;
-        n_out += s.n_frames;
-    }
+    w.denoiser_calls = static_cast<long>(q.n_samplings()) * q.steps;
+    int n_out        = 0;
+    for (const auto& s : q.segments) n_out += s.n_frames;
     const double step = compose::FrameClock{q.fps, q.tempo}.step();
     if (n_out > 0) {
         const compose::LatticePlan plan = compose::plan_lattice(n_out, step);
