@@ -152,19 +152,18 @@ std::string trimmed(const std::string& s) {
 
 }  // namespace
 
-bool ConnectionGate::has_whole_headers(const std::string& bytes) {
+size_t ConnectionGate::headers_end(const std::string& bytes) {
     // Blank lines before a request line are allowed (RFC 9112 2.2); the end of the headers is the
     // first empty line after some text.
     const size_t start = bytes.find_first_not_of("\r\n");
-    return start != std::string::npos && bytes.find("\r\n\r\n", start) != std::string::npos;
+    return start == std::string::npos ? std::string::npos : bytes.find("\r\n\r\n", start);
 }
 
 bool ConnectionGate::request_ready(Connection& c) const {
-    std::string& b     = c.pending;
-    const size_t start = b.find_first_not_of("\r\n");
-    if (start == std::string::npos) return false;
-    const size_t end = b.find("\r\n\r\n", start);
+    std::string& b   = c.pending;
+    const size_t end = headers_end(b);
     if (end == std::string::npos) return false;
+    const size_t start = b.find_first_not_of("\r\n");
     // The body's length, so that a slow body waits here too and not in a worker.
     size_t length       = 0;
     size_t expect_begin = std::string::npos, expect_end = 0;
@@ -217,7 +216,7 @@ ConnectionGate::Step ConnectionGate::read_some(Parked& p, int& status) {
         }
         p.connection->pending.append(buf, static_cast<size_t>(n));
         if (request_ready(*p.connection)) return Step::Ready;
-        if (!has_whole_headers(p.connection->pending) &&
+        if (headers_end(p.connection->pending) == std::string::npos &&
             p.connection->pending.size() > limits_.max_header_bytes) {
             status = 431;
             return Step::Drop;
@@ -230,23 +229,28 @@ void ConnectionGate::run() {
     std::vector<Parked> parked;
     std::vector<pollfd> fds;
     for (;;) {
+        std::vector<Parked> arrived;
         {
             std::lock_guard lock(mutex_);
             if (stopping_) break;
-            for (auto& p : incoming_) parked.push_back(std::move(p));
-            incoming_.clear();
+            arrived.swap(incoming_);
         }
-        // A parked connection may already hold a whole request (pipelined behind the last one).
         std::vector<std::unique_ptr<Connection>> ready, dropped;
         std::vector<std::pair<std::unique_ptr<Connection>, int>> answered;
+        // One that comes back may already hold a whole request (pipelined behind the last one);
+        // after this, only what read_some reads can complete one.
+        for (auto& p : arrived) {
+            if (request_ready(*p.connection))
+                ready.push_back(std::move(p.connection));
+            else
+                parked.push_back(std::move(p));
+        }
         const auto now = Clock::now();
         auto next      = now + std::chrono::seconds(1);
         fds.assign(1, pollfd{wake_fd_[0], POLLIN, 0});
         std::vector<Parked> waiting;
         for (auto& p : parked) {
-            if (request_ready(*p.connection)) {
-                ready.push_back(std::move(p.connection));
-            } else if (now >= p.deadline) {
+            if (now >= p.deadline) {
                 if (p.in_request)
                     answered.emplace_back(std::move(p.connection), 408);
                 else
@@ -296,9 +300,9 @@ void ConnectionGate::run() {
         parked.swap(waiting);
         // Uncounted before the client can see the close, so that open() never lags behind it.
         for (auto& [c, status] : answered) {
-            const std::string bytes =
-                gate_response(status, status == 408 ? "the request's headers took too long"
-                                                    : "the request's headers are too large");
+            const std::string bytes = gate_response(
+                status, status == 408 ? "the request (headers and body) did not all come in time"
+                                      : "the request's headers are too large");
             forget(1);
             if (on_answer_) on_answer_(status);
             send_and_close(c->fd, bytes);

@@ -70,7 +70,8 @@ class ConnectionGate {
     // written, when not 0).
     enum class Step { Wait, Ready, Drop };
     Step read_some(Parked& p, int& status);
-    static bool has_whole_headers(const std::string& bytes);
+    // Where the headers' closing blank line starts; npos while they have not all come.
+    static size_t headers_end(const std::string& bytes);
     // Its headers and its body (Content-Length) have all come; answers Expect: 100-continue.
     bool request_ready(Connection& c) const;
 
