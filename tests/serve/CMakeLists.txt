@@ -4,7 +4,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
-add_library(pf_serve_test_support STATIC fake_worker.cpp server_process.cpp ../cli/cli_run.cpp)
+add_library(pf_serve_test_support STATIC fake_worker.cpp server_process.cpp sse_events.cpp ../cli/cli_run.cpp)
 target_include_directories(pf_serve_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(pf_serve_test_support PUBLIC pf_serve pf_test_support GTest::gtest PkgConfig::CPP_HTTPLIB
                                                    Threads::Threads)

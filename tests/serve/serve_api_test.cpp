@@ -14,6 +14,7 @@
 
 #include "cli/cli_run.h"
 #include "serve/server_process.h"
+#include "serve/sse_events.h"
 #include "support/temp_dir.h"
 
 namespace phasefusion::test {
@@ -320,22 +321,16 @@ TEST_F(ServeApi, StreamDeliversFramesAndTakesANewPrompt) {
     std::vector<json> frames;
     std::vector<json> segments;
     long prompt_start = -1;
-    std::string buffer, end_reason;
+    std::string end_reason;
     std::thread reader([&] {
+        SseEvents events([&](const std::string& name, const json& data_j) {
+            if (name == "frame") frames.push_back(data_j);
+            if (name == "segment") segments.push_back(data_j);
+            if (name == "end") end_reason = data_j["reason"];
+        });
         auto rc = server_->client(30);
         rc->Get(("/v1/streams/" + id).c_str(), [&](const char* data, size_t n) {
-            buffer.append(data, n);
-            size_t pos;
-            while ((pos = buffer.find("\n\n")) != std::string::npos) {
-                const std::string ev = buffer.substr(0, pos);
-                buffer.erase(0, pos + 2);
-                const auto nl          = ev.find('\n');
-                const std::string name = ev.substr(7, nl - 7);
-                const json data_j      = json::parse(ev.substr(nl + 7));
-                if (name == "frame") frames.push_back(data_j);
-                if (name == "segment") segments.push_back(data_j);
-                if (name == "end") end_reason = data_j["reason"];
-            }
+            events.feed(data, n);
             return true;
         });
     });
@@ -478,22 +473,16 @@ TEST_F(ServeApi, DocsExamplesAreWhatTheServerDoes) {
             if (line.rfind("data: ", 0) == 0) documented[event] = keys_in(line);
         }
     }
-    std::string buffer;
     auto rc = server_->client(30);
     std::thread reader([&] {
+        SseEvents events([&](const std::string& name, const json& data) {
+            std::set<std::string> keys;
+            for (const auto& [k, _] : data.items()) keys.insert(k);
+            std::lock_guard lock(served_mutex);
+            served[name] = keys;
+        });
         rc->Get(("/v1/streams/" + id).c_str(), [&](const char* data, size_t n) {
-            buffer.append(data, n);
-            size_t pos;
-            while ((pos = buffer.find("\n\n")) != std::string::npos) {
-                const std::string ev = buffer.substr(0, pos);
-                buffer.erase(0, pos + 2);
-                const auto nl = ev.find('\n');
-                std::set<std::string> keys;
-                const json data = json::parse(ev.substr(nl + 7));
-                for (const auto& [k, _] : data.items()) keys.insert(k);
-                std::lock_guard lock(served_mutex);
-                served[ev.substr(7, nl - 7)] = keys;
-            }
+            events.feed(data, n);
             return true;
         });
     });

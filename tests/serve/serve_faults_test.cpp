@@ -14,6 +14,7 @@
 #include "serve/api_server.h"
 #include "serve/fake_worker.h"
 #include "serve/server_process.h"
+#include "serve/sse_events.h"
 
 namespace phasefusion::test {
 namespace {
@@ -90,21 +91,14 @@ struct StreamReader {
 
     StreamReader(const InProcessServer& s, const std::string& id, size_t max_frames) {
         thread = std::thread([this, &s, id, max_frames] {
-            std::string buffer;
+            SseEvents events([&](const std::string& name, const json& d) {
+                std::lock_guard lock(mutex);
+                if (name == "frame") frames.push_back(d);
+                if (name == "end") end_reason = d["reason"];
+            });
             auto c = s.client(30);
             auto r = c->Get(("/v1/streams/" + id).c_str(), [&](const char* data, size_t n) {
-                buffer.append(data, n);
-                size_t pos;
-                while ((pos = buffer.find("\n\n")) != std::string::npos) {
-                    const std::string ev = buffer.substr(0, pos);
-                    buffer.erase(0, pos + 2);
-                    const auto nl          = ev.find('\n');
-                    const std::string name = ev.substr(7, nl - 7);
-                    const json d           = json::parse(ev.substr(nl + 7));
-                    std::lock_guard lock(mutex);
-                    if (name == "frame") frames.push_back(d);
-                    if (name == "end") end_reason = d["reason"];
-                }
+                events.feed(data, n);
                 std::lock_guard lock(mutex);
                 return frames.size() < max_frames && end_reason.empty();
             });
