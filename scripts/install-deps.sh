@@ -35,6 +35,7 @@ packages=(
     libtorch-dev libgoogle-perftools-dev
     libgloo-dev  # the Gloo headers that libtorch's c10d headers include (distributed training)
     python3-torch
+    python3-numpy  # the Python module (python/phasefusion: ctypes + numpy) and its tests
     libgtest-dev libgmock-dev googletest
     clang libclang-rt-14-dev clang-format
     chromium  # the viewer's browser test (tests/browser) drives Debian's Chromium headless
