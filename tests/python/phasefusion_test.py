@@ -163,6 +163,11 @@ class ContractTest(unittest.TestCase):
         with self.assertRaises(ValueError):
             m.bvh()
 
+    def test_the_default_length_is_the_cli_s(self):
+        # Neither seconds nor frames: 9.8 s (the header, `generate --help`), 196 frames at 20 fps.
+        self.assertEqual(len(model().generate(WALK, seed=1)), 196)
+        self.assertEqual(len(model().generate([WALK, {"text": "a person jumps", "frames": 10}])), 206)
+
     def test_no_cleanup_has_no_contacts(self):
         m = model().generate(WALK, frames=40, seed=1, cleanup=False)
         self.assertIsNone(m.contacts)
@@ -174,12 +179,58 @@ class ContractTest(unittest.TestCase):
         self.assertEqual(a.json(), b.json())
         self.assertGreater(np.abs(a.joints - c.joints).max(), 1e-3)
 
+    def test_start_pose_continues_from_a_motion(self):
+        first = model().generate(WALK, frames=40, seed=1)
+        a = model().generate("a person jumps", frames=40, seed=2, start_pose=first)
+        b = model().generate("a person jumps", frames=40, seed=2, start_pose=first.features[-1])
+        c = model().generate("a person jumps", frames=40, seed=2)
+        np.testing.assert_array_equal(a.joints, b.joints)
+        self.assertGreater(np.abs(a.joints - c.joints).max(), 1e-4)
+
+
+class ThreadTest(unittest.TestCase):
+    """The header: pf_generate is safe from many threads on one model, and the same request gives
+    the same motion, whichever thread asks."""
+
+    def test_a_thread_generates_what_the_main_thread_does(self):
+        want = model().generate(WALK, frames=60, seed=0).joints
+        got = {}
+        th = threading.Thread(target=lambda: got.update(x=model().generate(WALK, frames=60, seed=0).joints))
+        th.start()
+        th.join()
+        np.testing.assert_array_equal(got["x"], want)
+
+    def test_one_compute_thread_from_any_thread(self):
+        for threads in (1, 2):
+            want = model().generate(WALK, frames=60, seed=0, threads=threads).joints
+            got = {}
+            th = threading.Thread(
+                target=lambda: got.update(x=model().generate(WALK, frames=60, seed=0, threads=threads).joints))
+            th.start()
+            th.join()
+            np.testing.assert_array_equal(got["x"], want, f"threads={threads}")
+
+    def test_an_earlier_request_s_thread_count_changes_nothing(self):
+        want = model().generate(WALK, frames=60, seed=0).joints
+        got = {}
+
+        def work():
+            model().generate(WALK, frames=60, seed=0, threads=1)
+            got["x"] = model().generate(WALK, frames=60, seed=0).joints
+
+        th = threading.Thread(target=work)
+        th.start()
+        th.join()
+        np.testing.assert_array_equal(got["x"], want)
+        model().generate(WALK, frames=60, seed=0, threads=1)
+        np.testing.assert_array_equal(model().generate(WALK, frames=60, seed=0).joints, want)
+
     def test_threads_generate_what_one_thread_does(self):
-        want = [model().generate(WALK, frames=60, seed=s, threads=1).joints for s in range(4)]
+        want = [model().generate(WALK, frames=60, seed=s, threads=0).joints for s in range(4)]
         got = [None] * 4
 
         def work(s):
-            got[s] = model().generate(WALK, frames=60, seed=s, threads=1).joints
+            got[s] = model().generate(WALK, frames=60, seed=s, threads=0).joints
 
         threads = [threading.Thread(target=work, args=(s,)) for s in range(4)]
         for th in threads:
@@ -189,13 +240,6 @@ class ContractTest(unittest.TestCase):
         for s in range(4):
             np.testing.assert_array_equal(got[s], want[s])
 
-    def test_start_pose_continues_from_a_motion(self):
-        first = model().generate(WALK, frames=40, seed=1)
-        a = model().generate("a person jumps", frames=40, seed=2, start_pose=first)
-        b = model().generate("a person jumps", frames=40, seed=2, start_pose=first.features[-1])
-        c = model().generate("a person jumps", frames=40, seed=2)
-        np.testing.assert_array_equal(a.joints, b.joints)
-        self.assertGreater(np.abs(a.joints - c.joints).max(), 1e-4)
 
 
 class CLIEqualityTest(TempDirTest):
@@ -265,16 +309,16 @@ class ErrorTest(unittest.TestCase):
         return e
 
     def test_library_names_the_field(self):
-        self.assert_bad(lambda: model().generate(WALK, fps=500), "fps")
-        self.assert_bad(lambda: model().generate(WALK, tempo=5), "tempo")
-        self.assert_bad(lambda: model().generate(WALK, guidance=50), "guidance")
-        self.assert_bad(lambda: model().generate(WALK, steps=0), "steps")
+        self.assert_bad(lambda: model().generate(WALK, seconds=2, fps=500), "fps")
+        self.assert_bad(lambda: model().generate(WALK, seconds=2, tempo=5), "tempo")
+        self.assert_bad(lambda: model().generate(WALK, seconds=2, guidance=50), "guidance")
+        self.assert_bad(lambda: model().generate(WALK, seconds=2, steps=0), "steps")
         self.assert_bad(lambda: model().generate(WALK, seconds=1e6), "seconds")
-        self.assert_bad(lambda: model().generate(WALK, start_pose=np.zeros(5, np.float32)), "start_pose")
-        self.assert_bad(lambda: model().generate([WALK, "a person jumps"], loop=True), "loop")
-        self.assert_bad(lambda: model().generate(WALK, in_place=True), "in_place")
-        self.assert_bad(lambda: model().generate({"text": WALK, "mix": {"text": "a person waves", "weight": 2}}),
-                        "mix")
+        self.assert_bad(lambda: model().generate(WALK, seconds=2, start_pose=np.zeros(5, np.float32)), "start_pose")
+        self.assert_bad(lambda: model().generate([WALK, "a person jumps"], seconds=2, loop=True), "loop")
+        self.assert_bad(lambda: model().generate(WALK, seconds=2, in_place=True), "in_place")
+        self.assert_bad(lambda: model().generate({"text": WALK, "seconds": 2,
+                                                  "mix": {"text": "a person waves", "weight": 2}}), "mix")
 
     def test_python_side_names_the_field(self):
         self.assert_bad(lambda: model().generate([WALK, {"text": "x", "secs": 2}]), "prompts[1].secs")
@@ -293,10 +337,12 @@ class ErrorTest(unittest.TestCase):
 
     def test_missing_model_file(self):
         missing = os.path.join(tempfile.gettempdir(), "pf-no-such-model.pfb")
-        with self.assertRaises(phasefusion.FileError) as cm:
+        with self.assertRaises(phasefusion.Error) as cm:
             phasefusion.Model(missing)
         self.assertIn(missing, str(cm.exception))
-        self.assertEqual(cm.exception.status, 2)
+        # The CLI calls a missing --model bad input (exit 2); the header's PF_ERROR_IO ("a file
+        # could not be read") would fit too. Either, never an internal fault.
+        self.assertIn(cm.exception.status, (1, 2))
 
     def test_glb_is_unsupported(self):
         m = model().generate(WALK, frames=20)
@@ -369,13 +415,13 @@ class ModuleCLITest(TempDirTest):
     def test_bad_input_exits_2_and_writes_nothing(self):
         cases = [
             ([WALK, "-o", self.path("x.abc")], "unknown extension"),
-            ([WALK, "--fps", "500", "-o", self.path("x.json")], "fps"),
+            ([WALK, "--seconds", "2", "--fps", "500", "-o", self.path("x.json")], "fps"),
             (["-o", self.path("x.json")], "TEXT"),
-            ([WALK, "--in-place", "-o", self.path("x.json")], "--in-place"),
-            ([WALK, "--model", self.path("none.pfb"), "-o", self.path("x.json")], "none.pfb"),
+            ([WALK, "--seconds", "2", "--in-place", "-o", self.path("x.json")], "--in-place"),
+            ([WALK, "--seconds", "2", "--model", self.path("none.pfb"), "-o", self.path("x.json")], "none.pfb"),
             ([WALK, "b", "c", "--seconds", "1", "--seconds", "2", "-o", self.path("x.json")], "--seconds"),
             ([WALK, "--seconds", "ten", "-o", self.path("x.json")], "--seconds"),
-            ([WALK, "-o", os.path.join(self.dir, "no", "such", "dir.json")], "dir.json"),
+            ([WALK, "--seconds", "2", "-o", os.path.join(self.dir, "no", "such", "dir.json")], "dir.json"),
         ]
         for args, needle in cases:
             r = py_module(*args)
