@@ -6,7 +6,7 @@ set(pf_python_exe "${PF_PYTHON}")
 if(NOT pf_python_exe)
     set(pf_python_exe python3-with-numpy-not-found)  # ctest then says it cannot run it
 endif()
-foreach(case IN ITEMS LayoutTest ContractTest CLIEqualityTest ErrorTest ProgressTest ModuleCLITest InstallTest)
+foreach(case IN ITEMS LayoutTest ContractTest ThreadTest CLIEqualityTest ErrorTest ProgressTest ModuleCLITest DocTest InstallTest)
     string(REGEX REPLACE "Test$" "" name ${case})
     string(TOLOWER ${name} name)
     add_test(NAME python.${name} COMMAND ${pf_python_exe} ${pf_python_test} -v ${case})

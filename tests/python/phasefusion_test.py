@@ -440,6 +440,26 @@ class ModuleCLITest(TempDirTest):
         self.assertIn("(default: 20)", r.stdout)  # --fps's default, read from the library
 
 
+class DocTest(TempDirTest):
+    """docs/library.md's Python example is python/examples/walk.py, and prints what the page shows."""
+
+    def block(self, doc, marker):
+        start = doc.index(f"<!-- example: {marker} -->")
+        start = doc.index("\n", doc.index("```", start)) + 1
+        return doc[start:doc.index("```", start)]
+
+    def test_example_code_and_output(self):
+        root = os.path.abspath(env("PF_SOURCE_DIR"))
+        doc = read(os.path.join(root, "docs", "library.md")).decode("utf-8")
+        example = os.path.join(root, "python", "examples", "walk.py")
+        code = read(example).decode("utf-8").split('"""', 2)[2].lstrip("\n")
+        self.assertEqual(self.block(doc, "python-walk"), code, "docs/library.md shows another example")
+        r = subprocess.run([sys.executable, example], cwd=self.dir, capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(r.stdout, self.block(doc, "python-walk-output"))
+        self.assertEqual(sorted(os.listdir(self.dir)), ["take.json", "walk.bvh", "walk.bvh.json"])
+
+
 class InstallTest(TempDirTest):
     """cmake --install puts the package where the prefix's python finds it, and the package finds the
     installed library (not the build tree's) and the installed model."""
