@@ -34,10 +34,10 @@ endif()
 if(NOT PF_PYTHON_INSTALL_DIR)
     set(pf_python_dir "lib/python3/dist-packages")
     if(PF_PYTHON)
-        execute_process(
-            COMMAND "${PF_PYTHON}" -c
-                    "import sys; k='dist-packages' if any(p.endswith('dist-packages') for p in sys.path) else 'site-packages'; print('lib/python%d.%d/%s' % (sys.version_info[0], sys.version_info[1], k))"
-            OUTPUT_VARIABLE pf_python_dir OUTPUT_STRIP_TRAILING_WHITESPACE)
+        execute_process(COMMAND "${PF_PYTHON}" -c "import sys; \
+k = 'dist-packages' if any(p.endswith('dist-packages') for p in sys.path) else 'site-packages'; \
+print('lib/python%d.%d/%s' % (sys.version_info[0], sys.version_info[1], k))"
+                        OUTPUT_VARIABLE pf_python_dir OUTPUT_STRIP_TRAILING_WHITESPACE)
     endif()
     set(PF_PYTHON_INSTALL_DIR "${pf_python_dir}" CACHE STRING
         "Where cmake --install puts the phasefusion Python package, relative to the prefix")
@@ -57,7 +57,9 @@ endforeach()
 # The built library's path, written at generate time (the name the dynamic linker would use, its
 # SONAME link beside it, so that a rebuild with a new minor version keeps working).
 file(GENERATE OUTPUT ${pf_python_build_dir}/_location.py
-     CONTENT "# Written by python/CMakeLists.txt: the libphasefusion this build made.\nLIBRARY = \"$<TARGET_SONAME_FILE:phasefusion_shared>\"\n")
+     CONTENT "# Written by python/CMakeLists.txt: the libphasefusion this build made.
+LIBRARY = \"$<TARGET_SONAME_FILE:phasefusion_shared>\"
+")
 add_custom_target(pf_python ALL DEPENDS ${pf_python_outputs})
 add_dependencies(pf_python phasefusion_shared)
 

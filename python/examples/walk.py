@@ -36,5 +36,5 @@ except phasefusion.BadInputError as e:
 steps = []
 try:
     model.generate("a person jumps", seconds=2, progress=lambda done, total: steps.append(done) or done == 3)
-except phasefusion.Cancelled as e:
+except phasefusion.Cancelled:
     print("Cancelled after steps", steps)

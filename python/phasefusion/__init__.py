@@ -10,10 +10,11 @@ The same request gives the same motion and the same file bytes as `phasefusion g
 POST /v1/generate. `python3 -m phasefusion TEXT -o OUT` is the CLI's generate. docs/library.md.
 """
 try:
-    import numpy as _numpy  # noqa: F401
+    import numpy  # here only to fail first, and clearly
 except ImportError as _e:  # say what to do instead of a bare "No module named 'numpy'"
     raise ImportError("phasefusion needs numpy: on Debian, apt-get install python3-numpy and run Debian's "
                       "/usr/bin/python3 (" + str(_e) + ")") from _e
+del numpy
 
 from ._errors import (BadInputError, Cancelled, Error, FileError, InternalError, LibraryNotFound,
                       UnsupportedError)

@@ -190,6 +190,8 @@ class _Progress:
     exception is raised from generate()."""
 
     def __init__(self, fn):
+        if fn is not None and not callable(fn):
+            raise BadInputError(f"progress: expected a callable progress(done, total), got {fn!r}")
         self.fn = fn
         self.error = None
         self.cancelled = False

@@ -328,6 +328,8 @@ class ErrorTest(unittest.TestCase):
         self.assert_bad(lambda: model().generate(WALK, seed=-1), "seed")
         self.assert_bad(lambda: model().generate([]), "prompts")
         self.assert_bad(lambda: model().generate({"text": WALK, "seconds": 2, "frames": 40}), "prompts[0]")
+        self.assert_bad(lambda: model().generate(WALK, seconds=2, mix_weight=0.5), "mix_weight")
+        self.assert_bad(lambda: model().generate(WALK, seconds=2, progress=5), "progress")
 
     def test_generate_json_names_the_field(self):
         self.assert_bad(lambda: model().generate_json({"prompts": [{"text": WALK, "seconds": 100}]}),
