@@ -43,7 +43,7 @@ print('lib/python%d.%d/%s' % (sys.version_info[0], sys.version_info[1], k))"
         "Where cmake --install puts the phasefusion Python package, relative to the prefix")
 endif()
 
-set(pf_python_sources __init__.py __main__.py _errors.py _files.py _lib.py _model.py _motion.py)
+set(pf_python_sources __init__.py __main__.py _errors.py _files.py _lib.py _model.py _motion.py _numpy.py)
 set(pf_python_build_dir ${PROJECT_BINARY_DIR}/python/phasefusion)
 set(pf_python_outputs "")
 foreach(f IN LISTS pf_python_sources)

@@ -9,12 +9,10 @@
 The same request gives the same motion and the same file bytes as `phasefusion generate` and
 POST /v1/generate. `python3 -m phasefusion TEXT -o OUT` is the CLI's generate. docs/library.md.
 """
-try:
-    import numpy  # here only to fail first, and clearly
-except ImportError as _e:  # say what to do instead of a bare "No module named 'numpy'"
-    raise ImportError("phasefusion needs numpy: on Debian, apt-get install python3-numpy and run Debian's "
-                      "/usr/bin/python3 (" + str(_e) + ")") from _e
+from ._numpy import numpy  # first: Debian's numpy for a python3 of the same ABI that has none
+
 del numpy
+
 
 from ._errors import (BadInputError, Cancelled, Error, FileError, InternalError, LibraryNotFound,
                       UnsupportedError)

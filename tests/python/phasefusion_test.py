@@ -130,6 +130,18 @@ class ContractTest(unittest.TestCase):
         self.assertEqual(joints.shape, (200, 22, 3))
         self.assertEqual(joints.dtype, np.float32)
 
+    def test_contract_with_every_python3_here(self):
+        # The contract names no interpreter: `python3` on PATH may be a pyenv one without numpy,
+        # which then uses Debian's numpy (python/phasefusion/_numpy.py).
+        code = ('import phasefusion; j = phasefusion.Model().generate("a person walks forward", seconds=10, '
+                'seed=1).joints; print(type(j).__name__, list(j.shape))')
+        pythons = {os.path.realpath(p): p for p in (shutil.which("python3"), "/usr/bin/python3", sys.executable)
+                   if p and os.path.exists(p)}
+        for python in pythons.values():
+            r = subprocess.run([python, "-c", code], capture_output=True, text=True, timeout=120)
+            self.assertEqual(r.returncode, 0, f"{python}: {r.stderr}")
+            self.assertEqual(r.stdout, "ndarray [200, 22, 3]\n", python)
+
     def test_arrays_and_skeleton(self):
         m = model().generate(WALK, seconds=10, seed=1)
         t = 200
