@@ -8,6 +8,7 @@ import ctypes
 import json as _json
 import numbers
 import os
+import signal
 import threading
 
 import numpy as np
@@ -185,31 +186,55 @@ class _Request:
 
 class _Progress:
     """The C progress callback. It always runs (with or without a Python callback), so that
-    Ctrl-C, which Python can only raise while running Python code, stops a generation at its
-    next denoiser step. A callback that returns True cancels; one that raises cancels, and its
-    exception is raised from generate()."""
+    Ctrl-C stops a generation at its next denoiser step: Python only sees a signal while running
+    Python code. A callback that returns True cancels; one that raises cancels, and its exception
+    is raised from generate().
+
+    Ctrl-C itself: Python's default handler would raise KeyboardInterrupt on the callback's first
+    line, outside any try, where ctypes can only print it and carry on. So while a generation runs
+    on the main thread with that default handler, a handler that only sets a flag replaces it; the
+    callback cancels on the flag, and generate() raises KeyboardInterrupt once the library has
+    returned."""
 
     def __init__(self, fn):
         if fn is not None and not callable(fn):
             raise BadInputError(f"progress: expected a callable progress(done, total), got {fn!r}")
         self.fn = fn
         self.error = None
-        self.cancelled = False
+        self.interrupted = False
         self.c_fn = _lib.ProgressFn(self._call)
+        self._old_handler = None
 
     def _call(self, _user, done, total):
         try:
+            if self.interrupted:
+                return 1
             if self.fn is not None and self.fn(done, total):
-                self.cancelled = True
                 return 1
             return 0
-        except BaseException as e:  # KeyboardInterrupt too: never unwind through C
+        except BaseException as e:  # never unwind through C
             self.error = e
             return 1
+
+    def _on_sigint(self, signum, frame):
+        self.interrupted = True
+
+    def __enter__(self):
+        if (threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is signal.default_int_handler):
+            self._old_handler = signal.signal(signal.SIGINT, self._on_sigint)
+        return self
+
+    def __exit__(self, *exc):
+        if self._old_handler is not None:
+            signal.signal(signal.SIGINT, self._old_handler)
+            self._old_handler = None
 
     def reraise(self):
         if self.error is not None:
             raise self.error
+        if self.interrupted:
+            raise KeyboardInterrupt
 
 
 class Model:
@@ -280,8 +305,9 @@ class Model:
         prog = _Progress(progress)
         opts.progress = prog.c_fn
         result = ctypes.c_void_p()
-        status = _lib.lib().pf_generate(self._h(), c_prompts, len(prompts), ctypes.byref(opts),
-                                        ctypes.byref(result))
+        with prog:
+            status = _lib.lib().pf_generate(self._h(), c_prompts, len(prompts), ctypes.byref(opts),
+                                            ctypes.byref(result))
         return self._finish(status, result, prog, "pf_generate")
 
     def generate_json(self, request, progress=None):
@@ -298,7 +324,8 @@ class Model:
             raise BadInputError(f"request: expected a dict or JSON text, got {type(request).__name__}")
         prog = _Progress(progress)
         result = ctypes.c_void_p()
-        status = _lib.lib().pf_generate_json(self._h(), body, prog.c_fn, None, ctypes.byref(result))
+        with prog:
+            status = _lib.lib().pf_generate_json(self._h(), body, prog.c_fn, None, ctypes.byref(result))
         return self._finish(status, result, prog, "pf_generate_json")
 
     def _finish(self, status, result, prog, what):
@@ -308,6 +335,9 @@ class Model:
                 _lib.lib().pf_result_free(result)
             prog.reraise()  # the callback's own exception (KeyboardInterrupt, a bug) wins
             raise error_for_status(status, message or f"{what} failed with status {status}")
+        if prog.interrupted:  # Ctrl-C after the last step: still a Ctrl-C
+            _lib.lib().pf_result_free(result)
+            raise KeyboardInterrupt
         return Motion(result, self)  # frees the result itself if copying fails
 
     def close(self):

@@ -13,6 +13,7 @@ import ctypes
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -387,6 +388,23 @@ class ProgressTest(unittest.TestCase):
             model().generate_json({"prompts": [{"text": WALK}]}, progress=lambda d, t: True)
         # The model is fine afterwards.
         self.assertEqual(model().generate(WALK, frames=20).joints.shape, (20, 22, 3))
+
+    def test_ctrl_c_stops_at_the_next_step(self):
+        # SIGINT while the library computes (from another thread, 50 ms in): Python handles it as
+        # the next callback starts, which must cancel and raise KeyboardInterrupt, not be printed
+        # and ignored by ctypes (then the whole request would run on).
+        calls = []
+
+        def progress(done, total):
+            if done == 1:
+                threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
+            calls.append(done)
+
+        self.assertIs(signal.getsignal(signal.SIGINT), signal.default_int_handler)
+        with self.assertRaises(KeyboardInterrupt):
+            model().generate([WALK] * 4, seconds=30, steps=1000, progress=progress)
+        self.assertLess(len(calls), 4000, "ran to the end")
+        self.assertIs(signal.getsignal(signal.SIGINT), signal.default_int_handler)  # put back
 
     def test_an_exception_in_the_callback_is_raised_from_generate(self):
         def broken(done, total):
