@@ -418,17 +418,20 @@ class ModuleCLITest(TempDirTest):
     """python3 -m phasefusion against phasefusion generate: same bytes, same printed path."""
 
     def test_same_bytes_and_printed_path(self):
-        for ext in ("json", "bvh"):
+        for ext in ("json", "bvh", "npy"):
             ref, got = self.path(f"ref.{ext}"), self.path(f"got.{ext}")
             self.run_cli(WALK, "--seconds", "10", "--seed", "1", "-o", ref)
             r = py_module(WALK, "--seconds", "10", "--seed", "1", "-o", got)
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertEqual(r.stdout, got + "\n")
             self.assertEqual(read(got), read(ref), ext)
-        self.assertEqual(json.loads(read(self.path("got.bvh.json"))),
-                         dict(json.loads(read(self.path("ref.bvh.json"))), output="got.bvh"))
-        self.assertEqual(sorted(os.listdir(self.dir)),
-                         ["got.bvh", "got.bvh.json", "got.json", "ref.bvh", "ref.bvh.json", "ref.json"])
+            if ext != "json":  # the side file: byte for byte but its own name
+                self.assertEqual(read(got + ".json"), read(ref + ".json").replace(b'"ref.', b'"got.'))
+        self.assertEqual(sorted(os.listdir(self.dir)), sorted(
+            [f"{w}.{e}" for w in ("got", "ref") for e in ("json", "bvh", "bvh.json", "npy", "npy.json")]))
+        # A relative -o is printed as given, as the CLI prints it.
+        r = py_module(WALK, "--frames", "20", "-o", "rel.bvh", cwd=self.dir)
+        self.assertEqual((r.returncode, r.stdout), (0, "rel.bvh\n"), r.stderr)
 
     def test_the_flags(self):
         ref, got = self.path("ref.json"), self.path("got.json")
