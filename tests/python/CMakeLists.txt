@@ -1,6 +1,11 @@
 # The Python module (python/, issue 32) under ctest: tests/python/phasefusion_test.py, one ctest entry
 # per TestCase, run with the interpreter python/CMakeLists.txt found (PF_PYTHON: one with numpy)
 # against build/python and the library the build made, with build/phasefusion as the reference.
+# Not in a sanitizer build: an ASan/TSan libphasefusion cannot load into an uninstrumented python3
+# ("ASan runtime does not come first"); the C API's own tests run there, these in the release build.
+if(PF_SANITIZE)
+    return()
+endif()
 set(pf_python_test ${CMAKE_CURRENT_SOURCE_DIR}/phasefusion_test.py)
 set(pf_python_exe "${PF_PYTHON}")
 if(NOT pf_python_exe)
