@@ -14,13 +14,13 @@ from ._numpy import numpy  # first: Debian's numpy for a python3 of the same ABI
 del numpy
 
 
-from ._errors import (BadInputError, Cancelled, Error, FileError, InternalError, LibraryNotFound,
+from ._errors import (BadInputError, Cancelled, Error, FileError, InternalError, LibraryNotFound, Notice,
                       UnsupportedError)
 from ._model import Model, default_options, default_prompt
 from ._motion import Motion
 
 __all__ = ["Model", "Motion", "Error", "BadInputError", "FileError", "Cancelled", "InternalError",
-           "UnsupportedError", "LibraryNotFound", "default_options", "default_prompt", "version",
+           "UnsupportedError", "LibraryNotFound", "Notice", "default_options", "default_prompt", "version",
            "abi_version", "library_path"]
 
 

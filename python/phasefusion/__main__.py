@@ -9,9 +9,10 @@ import argparse
 import os
 import sys
 import time
+import warnings
 
 import phasefusion
-from phasefusion._files import format_for_path, side_json, write_atomic
+from phasefusion._files import format_for_path, write_atomic
 
 PROG = "python3 -m phasefusion"
 
@@ -131,13 +132,17 @@ def main(argv=None):
         if a.model is not None and not os.path.exists(a.model):
             raise _UsageError(f"{a.model}: --model: no model file here")
         model = phasefusion.Model(a.model)
-        motion = model.generate(prompts, seed=a.seed, fps=a.fps, tempo=a.tempo, guidance=a.guidance,
-                                steps=a.steps, loop=a.loop or None, in_place=a.in_place or None,
-                                cleanup=False if a.no_cleanup else None, blend_frames=a.blend_frames,
-                                threads=a.threads, progress=_Bar(not a.no_progress))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", phasefusion.Notice)  # printed below, as the CLI prints them
+            motion = model.generate(prompts, seed=a.seed, fps=a.fps, tempo=a.tempo, guidance=a.guidance,
+                                    steps=a.steps, loop=a.loop or None, in_place=a.in_place or None,
+                                    cleanup=False if a.no_cleanup else None, blend_frames=a.blend_frames,
+                                    threads=a.threads, progress=_Bar(not a.no_progress))
+        for notice in motion.notices:
+            print(f"generate: warning: {notice}", file=sys.stderr)
         # Everything is formatted before anything is written; each file is atomic.
         data = motion.file(fmt)
-        side = None if fmt == "json" else side_json(motion.json(), os.path.basename(a.out))
+        side = None if fmt == "json" else motion.side_file(os.path.basename(a.out))
         write_atomic(a.out, data)
         if side is not None:
             write_atomic(a.out + ".json", side)

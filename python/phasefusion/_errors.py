@@ -63,6 +63,11 @@ class LibraryNotFound(Error, ImportError):
         return self.message
 
 
+class Notice(UserWarning):
+    """What the CLI warns about on stderr for a request (words a prompt has that the model does not
+    know, read as <unk>): generate() warns with it; Motion.notices keeps them."""
+
+
 _BY_STATUS = {c.status: c for c in (BadInputError, FileError, Cancelled, InternalError, UnsupportedError)}
 
 

@@ -98,6 +98,14 @@ _SIGNATURES = {
     "pf_result_file_default": (_c.c_int, [_RESULT_P, _c.POINTER(_c.c_void_p), _c.POINTER(_c.c_size_t)]),
 }
 
+# Added to the header after ABI 1's first functions: used where the library has them (has()),
+# with a fallback in Python where it has not.
+_OPTIONAL_SIGNATURES = {
+    "pf_result_side_file": (_c.c_int, [_RESULT_P, _c.c_char_p, _c.POINTER(_c.c_void_p), _c.POINTER(_c.c_size_t)]),
+    "pf_result_notice_count": (_c.c_int32, [_RESULT_P]),
+    "pf_result_notice": (_c.c_char_p, [_RESULT_P, _c.c_int32]),
+}
+
 _here = os.path.dirname(os.path.abspath(__file__))
 
 
@@ -163,6 +171,13 @@ def _load():
                 raise LibraryNotFound(f"{path}: no symbol {name}: a library older than this module") from None
             fn.restype = restype
             fn.argtypes = argtypes
+        handle.optional = set()
+        for name, (restype, argtypes) in _OPTIONAL_SIGNATURES.items():
+            fn = getattr(handle, name, None)
+            if fn is not None:
+                fn.restype = restype
+                fn.argtypes = argtypes
+                handle.optional.add(name)
         abi = handle.pf_abi_version()
         if abi != ABI_VERSION:
             raise LibraryNotFound(f"{path}: ABI version {abi}, this module speaks {ABI_VERSION}")
@@ -171,6 +186,11 @@ def _load():
     raise LibraryNotFound(
         "libphasefusion not found (build it: cmake --build build --target <the library>; or set "
         "PHASEFUSION_LIBRARY=/path/to/libphasefusion.so.0); tried: " + "; ".join(tried))
+
+
+def has(name):
+    """Whether the loaded library has the optional function `name`."""
+    return name in lib().optional
 
 
 def last_error():

@@ -10,11 +10,12 @@ import numbers
 import os
 import signal
 import threading
+import warnings
 
 import numpy as np
 
 from . import _lib
-from ._errors import BadInputError, error_for_status
+from ._errors import BadInputError, Notice, error_for_status
 from ._motion import Motion
 
 _OPTION_FIELDS = ("fps", "tempo", "seed", "guidance", "steps", "blend_frames", "loop", "in_place", "cleanup",
@@ -338,7 +339,10 @@ class Model:
         if prog.interrupted:  # Ctrl-C after the last step: still a Ctrl-C
             _lib.lib().pf_result_free(result)
             raise KeyboardInterrupt
-        return Motion(result, self)  # frees the result itself if copying fails
+        motion = Motion(result, self)  # frees the result itself if copying fails
+        for notice in motion.notices:
+            warnings.warn(notice, Notice, stacklevel=3)  # at the caller's generate() line
+        return motion
 
     def close(self):
         """Free the model now (after every generate() on it has returned)."""

@@ -38,9 +38,11 @@ class Motion:
       contacts         [T, 4] uint8 foot contacts (left ankle, left toe, right ankle, right toe),
                        or None without the clean-up
     Also joint_names (list of str), segments (list of (start_frame, end_frame, text), frames
-    [start, end)), fps (float), n_frames (T, also len(motion)).
+    [start, end)), fps (float), n_frames (T, also len(motion)), notices (list of str: what the
+    CLI warns about, such as words the model does not know).
 
-    Files, as bytes: bvh(), json(), npy(), file(fmt); save(path) picks the format by extension.
+    Files, as bytes: bvh(), json(), npy(), file(fmt), side_file(name); save(path) picks the
+    format by extension.
     The library makes each file on first request and keeps it, so the Motion holds the C result
     until close() (or garbage collection).
     """
@@ -76,6 +78,11 @@ class Motion:
             _lib.check(lib.pf_result_segment(result, i, ctypes.byref(start), ctypes.byref(end),
                                              ctypes.byref(text)), "pf_result_segment")
             self.segments.append((start.value, end.value, text.value.decode("utf-8")))
+        # What the CLI warns about (words the model does not know); generate() warns with them.
+        self.notices = []
+        if _lib.has("pf_result_notice_count"):
+            self.notices = [lib.pf_result_notice(result, i).decode("utf-8", "replace")
+                            for i in range(lib.pf_result_notice_count(result))]
 
     def __len__(self):
         return self.n_frames
@@ -102,6 +109,13 @@ class Motion:
         if fmt not in _FORMAT_CODES:
             raise BadInputError(f"format: '{fmt}' is none of {', '.join(_FORMAT_CODES)}")
         return self._bytes(lib.pf_result_file, _FORMAT_CODES[fmt])
+
+    def side_file(self, output_name):
+        """The side file `generate -o OUT.bvh` writes beside a BVH or npy (OUT.bvh.json: the
+        provenance, the segments and output_name, the main file's name), as bytes."""
+        if _lib.has("pf_result_side_file"):
+            return self._bytes(_lib.lib().pf_result_side_file, os.fsencode(output_name))
+        return side_json(self.json(), output_name)  # a library without it: the same bytes, rebuilt
 
     def bvh(self):
         """The BVH file: SMPL-22 skeleton, centimetres, Y up, root motion."""
@@ -130,7 +144,7 @@ class Motion:
         data = self.file(fmt)
         write_atomic(path, data)
         if sidecar and fmt != "json":
-            write_atomic(os.fspath(path) + ".json", side_json(self.json(), os.path.basename(os.fspath(path))))
+            write_atomic(os.fspath(path) + ".json", self.side_file(os.path.basename(os.fspath(path))))
         return path
 
     def close(self):

@@ -19,6 +19,7 @@ import sys
 import tempfile
 import threading
 import unittest
+import warnings
 
 import numpy as np
 
@@ -181,6 +182,20 @@ class ContractTest(unittest.TestCase):
         self.assertEqual(len(model().generate(WALK, seed=1)), 196)
         self.assertEqual(len(model().generate([WALK, {"text": "a person jumps", "frames": 10}])), 206)
 
+    def test_unknown_words_warn_as_the_cli_does(self):
+        self.assertTrue(_lib.has("pf_result_notice_count"), "the library has no pf_result_notice_count")
+        with self.assertWarns(phasefusion.Notice) as cm:
+            m = model().generate("a person flibbertigibbets forward", frames=20)
+        self.assertIn("flibbertigibbets", str(cm.warning))
+        self.assertEqual(len(m.notices), 1)
+        r = cli("a person flibbertigibbets forward", "--frames", "20", "-o", os.path.join(tempfile.gettempdir(),
+                "pf-python-notice.json"))
+        os.unlink(os.path.join(tempfile.gettempdir(), "pf-python-notice.json"))
+        self.assertIn(f"generate: warning: {m.notices[0]}\n", r.stderr)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            model().generate(WALK, frames=20)  # known words: no warning
+
     def test_no_cleanup_has_no_contacts(self):
         m = model().generate(WALK, frames=40, seed=1, cleanup=False)
         self.assertIsNone(m.contacts)
@@ -276,6 +291,9 @@ class CLIEqualityTest(TempDirTest):
         self.assertEqual(read(self.path("saved.bvh")), read(out + ".bvh"))
         cli_side = json.loads(read(out + ".bvh.json"))
         self.assertEqual(json.loads(read(self.path("saved.bvh.json"))), dict(cli_side, output="saved.bvh"))
+        self.assertEqual(m.side_file("walk.bvh"), read(out + ".bvh.json"))
+        self.assertEqual(m.side_file("walk.npy"), read(out + ".npy.json"))
+        # The module's own rebuild of it, for a library without pf_result_side_file.
         self.assertEqual(side_json(m.json(), "walk.bvh"), read(out + ".bvh.json"))
         self.assertEqual(side_json(m.json(), "walk.npy"), read(out + ".npy.json"))
 
@@ -465,6 +483,15 @@ class ModuleCLITest(TempDirTest):
             self.assertIn("error", r.stderr, args)
             self.assertEqual(r.stdout, "", args)
         self.assertEqual(os.listdir(self.dir), [])
+
+    def test_unknown_words_warn_as_the_cli_does(self):
+        text = "a person flibbertigibbets forward"
+        ref = self.run_cli(text, "--frames", "20", "-o", self.path("ref.json"))
+        r = py_module(text, "--frames", "20", "-o", self.path("got.json"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        warning = [line for line in ref.stderr.split("\n") if "warning" in line]
+        self.assertEqual(len(warning), 1, ref.stderr)
+        self.assertEqual([line for line in r.stderr.split("\n") if "warning" in line], warning)
 
     def test_help(self):
         r = subprocess.run([sys.executable, "-m", "phasefusion", "--help"], capture_output=True, text=True)
