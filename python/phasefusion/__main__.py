@@ -7,6 +7,7 @@ Several TEXTs play in order, as `generate A --then B` does. --seconds, --frames,
 """
 import argparse
 import os
+import re
 import sys
 import time
 import warnings
@@ -71,6 +72,27 @@ def _parser():
 
 class _UsageError(Exception):
     pass
+
+
+_PROMPT_FLAGS = {"seconds": "--seconds", "frames": "--frames", "mix": "--mix", "mix.text": "--mix",
+                 "mix.weight": "--mix-weight", "mix_weight": "--mix-weight"}
+
+
+def _flag_message(message):
+    """The library names request fields (options.fps, prompts[1].seconds); say the flag instead:
+    --fps, TEXT 2's --seconds."""
+    m = re.match(r"options\.(\w+)(.*)", message, re.S)
+    if m:
+        return "--" + m.group(1).replace("_", "-") + m.group(2)
+    m = re.match(r"prompts\[(\d+)\](?:\.(\w+(?:\.\w+)*))?(.*)", message, re.S)
+    if m:
+        which, field, rest = f"TEXT {int(m.group(1)) + 1}", m.group(2), m.group(3)
+        if field is None or field == "text":
+            return which + rest
+        if field in _PROMPT_FLAGS:
+            return f"{which}'s {_PROMPT_FLAGS[field]}{rest}"
+        return f"{which}.{field}{rest}"
+    return message
 
 
 def _per_text(name, values, n):
@@ -150,7 +172,10 @@ def main(argv=None):
         print(f"phasefusion: error: {e}", file=sys.stderr)
         print(f"Run '{PROG} --help' for usage.", file=sys.stderr)
         return 2
-    except (phasefusion.BadInputError, phasefusion.FileError, phasefusion.UnsupportedError) as e:
+    except phasefusion.BadInputError as e:
+        print(f"phasefusion: error: {_flag_message(str(e))}", file=sys.stderr)
+        return 2
+    except (phasefusion.FileError, phasefusion.UnsupportedError) as e:
         print(f"phasefusion: error: {e}", file=sys.stderr)
         return 2
     except (phasefusion.Cancelled, KeyboardInterrupt):

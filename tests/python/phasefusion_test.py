@@ -468,7 +468,9 @@ class ModuleCLITest(TempDirTest):
     def test_bad_input_exits_2_and_writes_nothing(self):
         cases = [
             ([WALK, "-o", self.path("x.abc")], "unknown extension"),
-            ([WALK, "--seconds", "2", "--fps", "500", "-o", self.path("x.json")], "fps"),
+            ([WALK, "--seconds", "2", "--fps", "500", "-o", self.path("x.json")], "error: --fps: "),
+            ([WALK, "b", "--seconds", "2", "--seconds", "5000", "-o", self.path("x.json")],
+             "error: TEXT 2's --seconds: "),
             (["-o", self.path("x.json")], "TEXT"),
             ([WALK, "--seconds", "2", "--in-place", "-o", self.path("x.json")], "--in-place"),
             ([WALK, "--seconds", "2", "--model", self.path("none.pfb"), "-o", self.path("x.json")], "none.pfb"),
