@@ -22,6 +22,11 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(pf_warnings)
 include(pf_sanitizers)
+# The browser build (preset `wasm`): generation and the C API only, in WebAssembly (cmake/pf_wasm.cmake).
+if(EMSCRIPTEN)
+    include(pf_wasm)
+    return()
+endif()
 # AUTO (`make demo`: generation needs no libtorch) becomes ON or OFF here; the plain variable
 # shadows the cache entry for the rest of the configure.
 if(PF_WITH_TORCH STREQUAL "AUTO")
@@ -61,6 +66,8 @@ add_subdirectory(src/rig)
 add_subdirectory(src/model)
 add_subdirectory(src/eval)
 add_subdirectory(src/serve)
+add_subdirectory(src/capi)
+add_subdirectory(python)
 add_subdirectory(apps/phasefusion)
 # The viewer (web/: page + three.js) -> build/web, which `serve` serves at /. Its own binary dir,
 # so that CMake's files stay out of the served folder.

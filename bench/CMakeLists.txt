@@ -57,3 +57,8 @@ pf_set_warnings(bench_cleanup)
 add_executable(cleanup_figures cleanup_figures.cpp)
 target_link_libraries(cleanup_figures PRIVATE pf_generate pf_plot pf_io pf_core)
 pf_set_warnings(cleanup_figures)
+
+# The C API (libphasefusion.so) against the pipeline linked in, 196 frames; one JSON object.
+add_executable(bench_capi capi_bench.cpp)
+target_link_libraries(bench_capi PRIVATE phasefusion_shared pf_generate pf_core)
+pf_set_warnings(bench_capi)

@@ -1,20 +1,7 @@
-# The version string from git describe, compiled into one file so a new commit rebuilds only it.
-find_package(Git QUIET)
-set(PF_GIT_DESCRIBE "${PROJECT_VERSION}")
-if(GIT_FOUND)
-    execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
-                    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE _describe
-                    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rc)
-    if(_rc EQUAL 0 AND _describe)
-        set(PF_GIT_DESCRIBE "${PROJECT_VERSION}-${_describe}")
-    endif()
-endif()
-configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
-
 # The driver both executables share: the command table, global flags, errors and exit codes.
-add_library(pf_cli_driver STATIC cli_driver.cpp command_list.cpp ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+add_library(pf_cli_driver STATIC cli_driver.cpp command_list.cpp)
 target_include_directories(pf_cli_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pf_cli_driver PUBLIC pf_core CLI11::CLI11)
+target_link_libraries(pf_cli_driver PUBLIC pf_core pf_version CLI11::CLI11)
 pf_set_warnings(pf_cli_driver)
 
 # `phasefusion`: never links libtorch (issue 19). Generation (src/infer) and the data tools run

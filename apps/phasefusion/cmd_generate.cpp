@@ -238,17 +238,7 @@ RunFn setup_generate(CLI::App& app) {
             PF_EXPECT_INPUT(app.count("--start-frame") == 0 && !f->at_origin, (Where{"", 0, "--start-frame"}),
                             "--start-frame and --at-origin only with --start-pose");
         }
-        auto gen = model::TextToMotion::load(model_path);
-        for (const auto& s : tl.segments)
-            for (const std::string& text : {s.text, s.mix ? s.mix->text : std::string()})
-                if (auto unknown = gen.unknown_words(text); !unknown.empty()) {
-                    std::string words;
-                    for (const auto& w : unknown) words += (words.empty() ? "" : ", ") + w;
-                    log::warn("generate",
-                              "the model does not know: {} (read as <unk>; 'phasefusion info {}' "
-                              "lists its vocabulary)",
-                              words, model_path.string());
-                }
+        auto gen         = model::TextToMotion::load(model_path);
         const auto& info = gen.info();
         PF_EXPECT_INPUT(gen.feature_dim() == sk.feature_dim(), (Where{model_path.string(), 0, "pose_dim"}),
                         "{} features: generate writes the 22-joint HumanML3D skeleton only",
@@ -278,6 +268,9 @@ RunFn setup_generate(CLI::App& app) {
         sources.timeline        = f->timeline;
         sources.model_file      = model_path;
         sources.program_version = kPhasefusionVersion;
+        for (const std::string& notice :
+             model::request_notices(gen, model::request_from_timeline(tl, gs), model_path.string()))
+            log::warn("generate", "{}", notice);
         for (int i = 0; i < f->samples; ++i) {
             model::GenerateRequest q = model::request_from_timeline(tl, gs, i);
             q.start_pose             = start_pose;

@@ -96,7 +96,11 @@ void silu_inplace(float* x, size_t n) {
 int set_blas_threads(int n) {
     const BlasLibrary& blas = BlasLibrary::get();
     const int had           = blas.get_num_threads();
-    if (n > 0 && n != had) blas.set_num_threads(n);
+    // Set even when the global count already says n: Debian's OpenBLAS is the OpenMP build, whose
+    // calls run as many threads as the calling thread's own OpenMP setting, which only
+    // set_num_threads on that thread changes. A thread that skipped it (a server worker, a library
+    // caller's thread) ran every product on all cores whatever it asked for, with other rounding.
+    if (n > 0) blas.set_num_threads(n);
     return had;
 }
 

@@ -43,7 +43,7 @@ void silu_inplace(float* x, size_t n);
 // C [M, N] = A [M, K] B^T (B [N, K]) + beta C, row-major (cblas_sgemm).
 void gemm_abt(const float* A, const float* B, float* C, int M, int N, int K, float beta);
 
-// The threads BLAS may use (0: leave as is). Returns the number it had.
+// The threads BLAS may use on the calling thread (0: leave as is). Returns the number it had.
 int set_blas_threads(int n);
 
 }  // namespace phasefusion::infer

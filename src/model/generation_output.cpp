@@ -1,5 +1,7 @@
 #include "model/generation_output.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 
 #include "io/bvh_writer.h"
@@ -95,6 +97,23 @@ std::string format_generated_motion(MotionFormat format, const GeneratedMotion& 
     }
     return io::format_motion_json(m.joints, sk, m.fps, segments.dump(), provenance.dump(),
                                   m.contacts.empty() ? nullptr : &m.contacts);
+}
+
+std::vector<std::string> request_notices(const TextToMotion& gen, const GenerateRequest& q,
+                                         const std::string& model_file) {
+    std::vector<std::string> notices;
+    for (const auto& seg : q.segments)
+        for (const std::string* text : {&seg.text, &seg.mix_text}) {
+            if (text->empty()) continue;
+            const std::vector<std::string> unknown = gen.unknown_words(*text);
+            if (unknown.empty()) continue;
+            std::string words;
+            for (const auto& w : unknown) words += (words.empty() ? "" : ", ") + w;
+            notices.push_back(fmt::format(
+                "the model does not know: {} (read as <unk>; 'phasefusion info {}' lists its vocabulary)",
+                words, model_file));
+        }
+    return notices;
 }
 
 std::string format_side_json(const json& segments, const json& provenance, const std::string& output_name) {

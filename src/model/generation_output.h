@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "model/text_to_motion.h"
 
@@ -31,6 +32,12 @@ nlohmann::json generated_provenance_json(const GeneratedMotion& m, const Generat
 // npy features [T, D].
 std::string format_generated_motion(MotionFormat format, const GeneratedMotion& m,
                                     const nlohmann::json& segments, const nlohmann::json& provenance);
+// What `generate` warns about before it runs `q` on `gen` (`model_file` as the user named it), one
+// message each: the words of a prompt or mix the model does not know. The CLI prints them on stderr;
+// the C API hands them to its caller.
+std::vector<std::string> request_notices(const TextToMotion& gen, const GenerateRequest& q,
+                                         const std::string& model_file);
+
 // The OUT.json written beside a BVH or npy output: the provenance, the segments and OUT's name.
 std::string format_side_json(const nlohmann::json& segments, const nlohmann::json& provenance,
                              const std::string& output_name);

@@ -38,11 +38,15 @@ std::string RunResult::describe() const {
 }
 
 Child start(const std::vector<std::string>& args) {
+    return start_program(PF_PHASEFUSION_EXE, args);
+}
+
+Child start_program(const std::string& program, const std::vector<std::string>& args) {
     Child c;
     c.args = args;
     // Everything the child needs is built before fork: only async-signal-safe calls after it.
     std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(PF_PHASEFUSION_EXE));
+    argv.push_back(const_cast<char*>(program.c_str()));
     for (const auto& a : c.args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
 
@@ -68,8 +72,8 @@ Child start(const std::vector<std::string>& args) {
         if (devnull >= 0) ::dup2(devnull, 0);
         ::dup2(out_pipe[1], 1);
         ::dup2(err_pipe[1], 2);
-        ::execv(PF_PHASEFUSION_EXE, argv.data());
-        const char msg[]        = "cli test: execv of the phasefusion binary failed\n";
+        ::execv(program.c_str(), argv.data());
+        const char msg[]        = "cli test: execv of the program failed\n";
         [[maybe_unused]] auto n = ::write(2, msg, sizeof msg - 1);
         ::_exit(127);
     }
@@ -130,6 +134,11 @@ RunResult finish(Child& c, int timeout_s) {
 
 RunResult run(const std::vector<std::string>& args, int timeout_s) {
     Child c = start(args);
+    return finish(c, timeout_s);
+}
+
+RunResult run_program(const std::string& program, const std::vector<std::string>& args, int timeout_s) {
+    Child c = start_program(program, args);
     return finish(c, timeout_s);
 }
 

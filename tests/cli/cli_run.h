@@ -25,6 +25,8 @@ struct RunResult {
 // Runs PF_PHASEFUSION_EXE with these arguments (fork + execv, no shell), stdin from /dev/null,
 // capturing stdout and stderr. A run longer than `timeout_s` is killed and marked timed_out.
 RunResult run(const std::vector<std::string>& args, int timeout_s = 60);
+// The same for another program (an example, a companion binary), by path.
+RunResult run_program(const std::string& program, const std::vector<std::string>& args, int timeout_s = 60);
 
 // The same in two steps, for tests that act on the process while it runs (e.g. send SIGINT).
 // The child starts with default signal dispositions whatever this process inherited.
@@ -34,6 +36,7 @@ struct Child {
     std::vector<std::string> args;
 };
 Child start(const std::vector<std::string>& args);
+Child start_program(const std::string& program, const std::vector<std::string>& args);
 RunResult finish(Child& child, int timeout_s = 60);
 
 // The lines of stderr that start with "phasefusion: error: ".
