@@ -34,7 +34,7 @@ def _parser():
         return f" (default: {d[key]:g})" if key in d else " (default: the library's)"
 
     p = argparse.ArgumentParser(
-        prog=PROG, description="Text -> motion (BVH, features npy or joints JSON) through libphasefusion: "
+        prog=PROG, description="Text -> motion (BVH, features npy, joints JSON or glTF) through libphasefusion: "
         "the same bytes as `phasefusion generate`. Several TEXTs play in order, each starting from the "
         "pose the one before ends in.")
     p.add_argument("text", nargs="*", metavar="TEXT",
@@ -48,8 +48,9 @@ def _parser():
     p.add_argument("--mix-weight", type=float, action="append", metavar="W",
                    help="weight of the --mix prompt, 0..1 (default 0.5): once, or once per --mix")
     p.add_argument("-o", "--out", required=True, metavar="OUT",
-                   help="output: OUT.bvh (SMPL-22 skeleton), OUT.npy (263-d features) or OUT.json (joints "
-                   "per frame, the viewer's format); a .bvh or .npy also gets OUT.<ext>.json (provenance)")
+                   help="output: OUT.bvh (SMPL-22 skeleton), OUT.npy (263-d features), OUT.json (joints per "
+                   "frame, the viewer's format) or OUT.glb (glTF 2.0: skin and animation); all but .json "
+                   "also get OUT.<ext>.json (provenance)")
     p.add_argument("--seed", type=int, help="random seed (prompt i uses seed + i): the same request and "
                    "seed give the same bytes" + dflt("seed"))
     p.add_argument("--fps", type=float, help="output frame rate, 1..240" + dflt("fps"))
@@ -146,8 +147,6 @@ def main(argv=None):
             raise _UsageError('TEXT: say what the motion should be, e.g. python3 -m phasefusion '
                               '"a person walks forward" -o walk.bvh')
         fmt = format_for_path(a.out)
-        if fmt == "glb":
-            raise _UsageError(f"{a.out}: -o: unknown extension '.glb'; use .bvh, .npy or .json")
         if a.in_place and not a.loop:
             raise _UsageError("--in-place: only with --loop")
         prompts = _prompts(a)

@@ -46,7 +46,7 @@ class InternalError(Error):
 
 
 class UnsupportedError(Error):
-    """PF_ERROR_UNSUPPORTED: not in this build (e.g. GLB files)."""
+    """PF_ERROR_UNSUPPORTED: not in this build (reserved: every format and request is built today)."""
 
     status = 5
 

@@ -1,6 +1,6 @@
 """Writing files the way `phasefusion generate -o` does: atomically (a temporary file in the same
 folder, then a rename, so a reader never sees half a file and a failure leaves nothing behind),
-and the provenance side file OUT.bvh.json / OUT.npy.json beside a BVH or npy."""
+and the provenance side file OUT.bvh.json / OUT.npy.json / OUT.glb.json beside anything but JSON."""
 import json
 import os
 import tempfile
@@ -14,7 +14,7 @@ FORMATS = {".bvh": "bvh", ".json": "json", ".npy": "npy", ".glb": "glb"}
 def format_for_path(path):
     ext = os.path.splitext(os.fspath(path))[1].lower()
     if ext not in FORMATS:
-        raise BadInputError(f"{os.fspath(path)}: unknown extension '{ext}'; use .bvh, .npy or .json")
+        raise BadInputError(f"{os.fspath(path)}: unknown extension '{ext}'; use .bvh, .npy, .json or .glb")
     return FORMATS[ext]
 
 

@@ -170,7 +170,10 @@ class _Request:
         if start_pose is not None:
             if isinstance(start_pose, Motion):
                 start_pose = start_pose.features
-            pose = np.asarray(start_pose, dtype=np.float32)
+            try:
+                pose = np.asarray(start_pose, dtype=np.float32)
+            except (TypeError, ValueError) as e:
+                raise BadInputError(f"start_pose: expected [{feature_dim}] features: {e}") from None
             if pose.ndim == 2:  # frames of features: continue from the last
                 if pose.shape[0] == 0:
                     raise BadInputError("start_pose: no frames")

@@ -41,8 +41,8 @@ class Motion:
     [start, end)), fps (float), n_frames (T, also len(motion)), notices (list of str: what the
     CLI warns about, such as words the model does not know).
 
-    Files, as bytes: bvh(), json(), npy(), file(fmt), side_file(name); save(path) picks the
-    format by extension.
+    Files, as bytes: bvh(), json(), npy(), glb(), file(fmt), side_file(name); save(path) picks
+    the format by extension.
     The library makes each file on first request and keeps it, so the Motion holds the C result
     until close() (or garbage collection).
     """
@@ -101,7 +101,7 @@ class Motion:
             return ctypes.string_at(data, size.value) if size.value else b""
 
     def file(self, fmt=None):
-        """A file's bytes: fmt "json", "bvh", "npy" (or "glb", not built yet); None: the format the
+        """A file's bytes: fmt "json", "bvh", "npy" or "glb" (glTF 2.0 binary); None: the format the
         request asked for (generate_json's "format"; JSON for generate)."""
         lib = _lib.lib()
         if fmt is None:
@@ -129,6 +129,10 @@ class Motion:
         """The raw 263-d features [T, 263] as an .npy file."""
         return self.file("npy")
 
+    def glb(self):
+        """glTF 2.0 binary: the BVH's skeleton and rotations in metres, one skin, one animation."""
+        return self.file("glb")
+
     @property
     def features(self):
         """The raw features [T, 263] float32 (from the npy file); its last row is a start_pose."""
@@ -138,7 +142,7 @@ class Motion:
 
     def save(self, path, sidecar=True):
         """Write the file `phasefusion generate -o PATH` writes, the format by extension (.bvh,
-        .json, .npy), atomically; with sidecar, a .bvh or .npy also gets PATH.json with the
+        .json, .npy, .glb), atomically; with sidecar, all but a .json also get PATH.json with the
         provenance, as the CLI writes. Returns the path."""
         fmt = format_for_path(path)
         data = self.file(fmt)

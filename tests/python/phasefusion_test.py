@@ -12,6 +12,7 @@ Needs nothing from ../shared: the bundled model is in the repository.
 import ctypes
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -53,6 +54,21 @@ def py_module(*args, cwd=None, extra_env=None):
 def read(path):
     with open(path, "rb") as f:
         return f.read()
+
+
+_VERSION = re.compile(rb'"version": ?"[^"]*"')
+
+
+def assert_same_bytes(test, got, want, what=""):
+    """got == want, saying so when they differ only in the program version (the library and
+    build/phasefusion built from different commits: rebuild both)."""
+    if got == want:
+        return
+    if _VERSION.sub(b"V", got) == _VERSION.sub(b"V", want):
+        test.fail(f"{what}: the bytes differ only in the program version ({_VERSION.search(got).group().decode()} "
+                  f"against the CLI's {_VERSION.search(want).group().decode()}): the library and build/phasefusion "
+                  "come from different builds; rebuild both (cmake --build build)")
+    test.assertEqual(got, want, what)
 
 
 class TempDirTest(unittest.TestCase):
@@ -276,25 +292,27 @@ class CLIEqualityTest(TempDirTest):
 
     def test_walk_joints_within_1e6_and_same_files(self):
         out = self.path("walk")
-        for ext in ("json", "bvh", "npy"):
+        for ext in ("json", "bvh", "npy", "glb"):
             self.run_cli(WALK, "--seconds", "10", "--seed", "1", "-o", f"{out}.{ext}")
         m = model().generate(WALK, seconds=10, seed=1)
         ref = np.asarray(json.loads(read(out + ".json"))["joints"], dtype=np.float64)
         self.assertEqual(ref.shape, (200, 22, 3))
         err = np.abs(m.joints.astype(np.float64) - ref).max()
         self.assertLessEqual(err, 1e-6, f"joints differ from the CLI's .json by {err} m")
-        self.assertEqual(m.json(), read(out + ".json"))
+        assert_same_bytes(self, m.json(), read(out + ".json"), "json")
         self.assertEqual(m.bvh(), read(out + ".bvh"))
         self.assertEqual(m.npy(), read(out + ".npy"))
+        self.assertEqual(m.glb(), read(out + ".glb"))
+        self.assertEqual(m.glb()[:4], b"glTF")
         # save() writes the same file and the CLI's side file beside a BVH.
         m.save(self.path("saved.bvh"))
         self.assertEqual(read(self.path("saved.bvh")), read(out + ".bvh"))
         cli_side = json.loads(read(out + ".bvh.json"))
         self.assertEqual(json.loads(read(self.path("saved.bvh.json"))), dict(cli_side, output="saved.bvh"))
-        self.assertEqual(m.side_file("walk.bvh"), read(out + ".bvh.json"))
-        self.assertEqual(m.side_file("walk.npy"), read(out + ".npy.json"))
+        for ext in ("bvh", "npy", "glb"):
+            assert_same_bytes(self, m.side_file(f"walk.{ext}"), read(f"{out}.{ext}.json"), f"{ext}.json")
         # The module's own rebuild of it, for a library without pf_result_side_file.
-        self.assertEqual(side_json(m.json(), "walk.bvh"), read(out + ".bvh.json"))
+        assert_same_bytes(self, side_json(m.json(), "walk.bvh"), read(out + ".bvh.json"), "rebuilt side file")
         self.assertEqual(side_json(m.json(), "walk.npy"), read(out + ".npy.json"))
 
     def test_two_prompts_mix_fps_and_no_cleanup(self):
@@ -305,7 +323,7 @@ class CLIEqualityTest(TempDirTest):
         m = model().generate([{"text": WALK, "seconds": 3},
                               {"text": "a person jumps", "frames": 45, "mix": ("a person waves", 0.3)}],
                              fps=30, tempo=1.2, seed=7, guidance=3, steps=6, cleanup=False)
-        self.assertEqual(m.json(), read(out))
+        assert_same_bytes(self, m.json(), read(out), "json")
         self.assertEqual([s[2] for s in m.segments], [WALK, "a person jumps"])
         self.assertEqual(m.segments[-1][1], len(m))
 
@@ -361,6 +379,8 @@ class ErrorTest(unittest.TestCase):
         self.assert_bad(lambda: model().generate({"text": WALK, "seconds": 2, "frames": 40}), "prompts[0]")
         self.assert_bad(lambda: model().generate(WALK, seconds=2, mix_weight=0.5), "mix_weight")
         self.assert_bad(lambda: model().generate(WALK, seconds=2, progress=5), "progress")
+        self.assert_bad(lambda: model().generate(WALK, seconds=2, start_pose="abc"), "start_pose")
+        self.assert_bad(lambda: model().generate(WALK, seconds=2, start_pose=np.zeros((2, 3, 263))), "start_pose")
 
     def test_generate_json_names_the_field(self):
         self.assert_bad(lambda: model().generate_json({"prompts": [{"text": WALK, "seconds": 100}]}),
@@ -377,12 +397,10 @@ class ErrorTest(unittest.TestCase):
         # could not be read") would fit too. Either, never an internal fault.
         self.assertIn(cm.exception.status, (1, 2))
 
-    def test_glb_is_unsupported(self):
+    def test_unknown_formats(self):
         m = model().generate(WALK, frames=20)
-        with self.assertRaises(phasefusion.UnsupportedError):
-            m.file("glb")
-        with self.assertRaises(phasefusion.BadInputError):
-            m.save("x.fbx")
+        self.assert_bad(lambda: m.file("fbx"), "fbx")
+        self.assert_bad(lambda: m.save("x.fbx"), "x.fbx", ".glb")
 
 
 class ProgressTest(unittest.TestCase):
@@ -436,17 +454,19 @@ class ModuleCLITest(TempDirTest):
     """python3 -m phasefusion against phasefusion generate: same bytes, same printed path."""
 
     def test_same_bytes_and_printed_path(self):
-        for ext in ("json", "bvh", "npy"):
+        for ext in ("json", "bvh", "npy", "glb"):
             ref, got = self.path(f"ref.{ext}"), self.path(f"got.{ext}")
             self.run_cli(WALK, "--seconds", "10", "--seed", "1", "-o", ref)
             r = py_module(WALK, "--seconds", "10", "--seed", "1", "-o", got)
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertEqual(r.stdout, got + "\n")
-            self.assertEqual(read(got), read(ref), ext)
+            assert_same_bytes(self, read(got), read(ref), ext)
             if ext != "json":  # the side file: byte for byte but its own name
-                self.assertEqual(read(got + ".json"), read(ref + ".json").replace(b'"ref.', b'"got.'))
+                assert_same_bytes(self, read(got + ".json"), read(ref + ".json").replace(b'"ref.', b'"got.'),
+                                  ext + ".json")
         self.assertEqual(sorted(os.listdir(self.dir)), sorted(
-            [f"{w}.{e}" for w in ("got", "ref") for e in ("json", "bvh", "bvh.json", "npy", "npy.json")]))
+            [f"{w}.{e}" for w in ("got", "ref") for e in ("json", "bvh", "bvh.json", "npy", "npy.json", "glb",
+                                                           "glb.json")]))
         # A relative -o is printed as given, as the CLI prints it.
         r = py_module(WALK, "--frames", "20", "-o", "rel.bvh", cwd=self.dir)
         self.assertEqual((r.returncode, r.stdout), (0, "rel.bvh\n"), r.stderr)
@@ -458,7 +478,7 @@ class ModuleCLITest(TempDirTest):
         r = py_module("a person runs", "--seconds", "4", "--loop", "--in-place", "--fps", "60", "--tempo", "0.8",
                       "--steps", "4", "--guidance", "2", "--seed", "9", "--no-cleanup", "-o", got)
         self.assertEqual(r.returncode, 0, r.stderr)
-        self.assertEqual(read(got), read(ref))
+        assert_same_bytes(self, read(got), read(ref), "json")
         ref, got = self.path("ref2.bvh"), self.path("got2.bvh")
         self.run_cli(WALK, "--seconds", "2", "--then", "a person jumps", "--seconds", "3", "-o", ref)
         r = py_module(WALK, "a person jumps", "--seconds", "2", "--seconds", "3", "-o", got)
