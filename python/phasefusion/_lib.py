@@ -132,7 +132,7 @@ def candidates():
     found = ctypes.util.find_library("phasefusion")
     if found:
         out.append(found)
-    return out
+    return list(dict.fromkeys(out))  # each once, first place kept
 
 
 _lock = threading.Lock()
