@@ -46,7 +46,7 @@ def _parser():
     p.add_argument("--mix", action="append", metavar="TEXT",
                    help="blend each TEXT's prompt with this one (paper fig. 3): once, or once per TEXT")
     p.add_argument("--mix-weight", type=float, action="append", metavar="W",
-                   help="weight of the --mix prompt, 0..1 (default 0.5): once, or once per --mix")
+                   help="weight of the --mix prompt, 0..1 (default 0.5): once, or once per TEXT")
     p.add_argument("-o", "--out", required=True, metavar="OUT",
                    help="output: OUT.bvh (SMPL-22 skeleton), OUT.npy (263-d features), OUT.json (joints per "
                    "frame, the viewer's format) or OUT.glb (glTF 2.0: skin and animation); all but .json "

@@ -113,7 +113,8 @@ def candidates():
     """Where the library is looked for, in order: $PHASEFUSION_LIBRARY; the path the build or
     `cmake --install` wrote into _location.py; the build tree (build/python/phasefusion ->
     build/) and an install prefix (PREFIX/lib/pythonX.Y/.../phasefusion -> PREFIX/lib) relative to
-    this file; then the dynamic linker's search (ctypes.util.find_library)."""
+    this file; from the source tree's python/phasefusion, the default build/; then the dynamic
+    linker's search (ctypes.util.find_library)."""
     out = []
     env = os.environ.get("PHASEFUSION_LIBRARY")
     if env:
@@ -129,6 +130,10 @@ def candidates():
         up = os.path.dirname(up)
         out.append(os.path.join(up, _SONAME))
         out.append(os.path.join(up, "lib", _SONAME))
+    # The source tree's python/phasefusion (PYTHONPATH=python): the default build folder beside it.
+    source_root = os.path.dirname(os.path.dirname(_here))
+    if os.path.exists(os.path.join(source_root, "include", "phasefusion.h")):
+        out.append(os.path.join(source_root, "build", _SONAME))
     found = ctypes.util.find_library("phasefusion")
     if found:
         out.append(found)
