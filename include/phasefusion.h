@@ -55,14 +55,14 @@ typedef enum pf_status {
     PF_ERROR_IO        = 2, /* the file system refused (a file that exists could not be read) */
     PF_ERROR_CANCELLED = 3, /* the progress callback asked to stop */
     PF_ERROR_INTERNAL  = 4, /* a bug or a library fault */
-    PF_ERROR_UNSUPPORTED = 5 /* not in this build (a format, a request) */
+    PF_ERROR_UNSUPPORTED = 5 /* not in this build (reserved: every format and request is built today) */
 } pf_status;
 
 typedef enum pf_format {
     PF_FORMAT_JSON = 0, /* the viewer's joints JSON (docs/formats.md), what POST /v1/generate answers */
     PF_FORMAT_BVH  = 1, /* SMPL-22 skeleton, centimetres */
     PF_FORMAT_NPY  = 2, /* the raw features [T, 263] */
-    PF_FORMAT_GLB  = 3  /* glTF binary: not built yet (PF_ERROR_UNSUPPORTED) */
+    PF_FORMAT_GLB  = 3  /* glTF 2.0 binary: the BVH's skeleton and rotations, metres, one skin, one animation */
 } pf_format;
 
 typedef struct pf_model pf_model;

@@ -96,12 +96,12 @@ if [ "$mode" = full ]; then
 fi
 
 # The viewer's npm packages (web/package-lock.json): three.js, which the build copies beside the page,
-# and playwright-core for its browser test. Into web/node_modules as the user running this (no
-# sudo: it is the checkout's folder); `npm ci` checks each tarball's sha512 against the lock file.
+# playwright-core for its browser test and gltf-validator (Khronos') for the .glb test. Into
+# web/node_modules as the user running this (no sudo: it is the checkout's folder); `npm ci` checks each tarball's sha512 against the lock file.
 # Skipped when the lock file is the one installed last time.
 web_dir="$(cd "$(dirname "$0")/.." && pwd)/web"
 if ! cmp -s "$web_dir/package-lock.json" "$web_dir/node_modules/.pf-installed-lock.json"; then
-    echo "install-deps: npm ci in $web_dir (three.js, playwright-core)" >&2
+    echo "install-deps: npm ci in $web_dir (three.js, playwright-core, gltf-validator)" >&2
     (cd "$web_dir" && npm ci --no-audit --no-fund --loglevel=error)
     cp "$web_dir/package-lock.json" "$web_dir/node_modules/.pf-installed-lock.json"
 fi

@@ -1,14 +1,22 @@
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
 #include "command.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "io/bvh_writer.h"
+#include "io/gltf_writer.h"
 #include "io/joints_to_bvh.h"
 #include "io/motion_npy.h"
 #include "io/npy.h"
 #include "motion/hml_recover.h"
 #include "motion/hml_skeleton.h"
 
+extern const char* const kPhasefusionVersion;
+
 namespace phasefusion::cli {
+namespace fs = std::filesystem;
 
 RunFn setup_export(CLI::App& app) {
     struct Options {
@@ -17,7 +25,7 @@ RunFn setup_export(CLI::App& app) {
     };
     auto o = std::make_shared<Options>();
     app.add_option("--in", o->in, "Features npy [T, 263|251] or joint positions npy [T, J, 3]")->required();
-    app.add_option("--out", o->out, "BVH file to write")->required();
+    app.add_option("-o,--out", o->out, "File to write: OUT.glb (glTF 2.0, metres), else a BVH")->required();
     app.add_option("--skeleton", o->skeleton, "Skeleton: t2m or kit")->capture_default_str();
     app.add_option("--fps", o->fps, "Frame rate of the motion (default: the skeleton's, 20 for t2m)")
         ->check(CLI::Range(1.0, 1000.0));
@@ -25,8 +33,9 @@ RunFn setup_export(CLI::App& app) {
         ->capture_default_str()
         ->check(CLI::IsMember({"cm", "m"}));
     return [o]() {
-        const auto& sk       = motion::skeleton_by_name(o->skeleton);
-        io::NpyHeader header = io::read_npy_header(o->in);
+        const std::string ext = fs::path(o->out).extension().string();
+        const auto& sk        = motion::skeleton_by_name(o->skeleton);
+        io::NpyHeader header  = io::read_npy_header(o->in);
         motion::JointPositions joints;
         if (header.shape.size() == 2) {
             joints = motion::recover_from_ric(io::read_features_npy(o->in, sk.feature_dim()), sk.n_joints());
@@ -46,7 +55,15 @@ RunFn setup_export(CLI::App& app) {
             e.set_file_if_empty(o->in);
             throw;
         }
-        io::write_bvh(o->out, bvh);
+        if (ext == ".glb") {
+            // glTF is metres whatever --units says (the spec's unit): the joints are metres here.
+            const std::string extras = fmt::format(R"({{"source": {}}})", nlohmann::json(o->in).dump());
+            write_file_atomic(o->out,
+                              io::format_glb(io::animation_from_joints(joints, sk, options.fps), extras,
+                                             std::string("phasefusion ") + kPhasefusionVersion));
+        } else {
+            io::write_bvh(o->out, bvh);
+        }
         log::info("export", "{}: {} frames at {} fps, {} joints", o->out, joints.n_frames, options.fps,
                   sk.n_joints());
         return 0;

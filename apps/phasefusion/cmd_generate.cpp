@@ -85,7 +85,8 @@ model::MotionFormat out_kind(const std::string& out) {
     if (ext == ".bvh") return model::MotionFormat::Bvh;
     if (ext == ".npy") return model::MotionFormat::Npy;
     if (ext == ".json") return model::MotionFormat::Json;
-    PF_FAIL_INPUT((Where{out, 0, "-o"}), "unknown extension '{}'; use .bvh, .npy or .json", ext);
+    if (ext == ".glb") return model::MotionFormat::Glb;
+    PF_FAIL_INPUT((Where{out, 0, "-o"}), "unknown extension '{}'; use .bvh, .npy, .json or .glb", ext);
 }
 
 // walk.bvh, sample 2 of 3 -> walk.2.bvh (samples count from 1; one sample keeps the name).
@@ -157,8 +158,8 @@ RunFn setup_generate(CLI::App& app) {
         ->check(CLI::Range(0LL, (1LL << 62)));
     app.add_option("--model", f->model, "Model file (default: the bundled models/phasefusion-default.pfb)");
     app.add_option("-o,--out", f->out,
-                   "Output: OUT.bvh (SMPL-22 skeleton), OUT.npy (263-d features) or OUT.json "
-                   "(joints per frame, the viewer's format)")
+                   "Output: OUT.bvh (SMPL-22 skeleton), OUT.npy (263-d features), OUT.json "
+                   "(joints per frame, the viewer's format) or OUT.glb (glTF 2.0: skin and animation)")
         ->required();
     app.add_option("--joints", f->joints, "Also write joint positions, float32 npy [T, 22, 3] (metres)");
     app.add_option("--samples", f->samples,

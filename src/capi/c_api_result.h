@@ -34,7 +34,7 @@ struct pf_result {
     std::mutex lazy_mutex;
     std::optional<std::vector<float>> local_rotations, rest_offsets;  // [T, J, 4], [J, 3]
     std::vector<int32_t> parents;                                     // [J]
-    std::array<std::optional<std::string>, 3> files;                  // by MotionFormat
+    std::array<std::optional<std::string>, 4> files;                  // by MotionFormat
     std::string side_file;                                            // the last one asked for
 };
 

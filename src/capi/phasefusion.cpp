@@ -34,16 +34,11 @@ model::MotionFormat format_of(pf_format f) {
         case PF_FORMAT_NPY:
             return model::MotionFormat::Npy;
         case PF_FORMAT_GLB:
-            break;
+            return model::MotionFormat::Glb;
     }
-    throw Error(
-        ErrorKind::BadInput, Where{"", 0, "format"},
-        fmt::format("{} is not a format this build writes (JSON 0, BVH 1, NPY 2)", static_cast<int>(f)));
-}
-
-pf_status unsupported(const char* message) {
-    capi::set_last_error(message);
-    return PF_ERROR_UNSUPPORTED;
+    throw Error(ErrorKind::BadInput, Where{"", 0, "format"},
+                fmt::format("{} is not a format this build writes (JSON 0, BVH 1, NPY 2, GLB 3)",
+                            static_cast<int>(f)));
 }
 
 model::GeneratedMotion run(const pf_model& m, const model::GenerateRequest& q) {
@@ -206,10 +201,6 @@ pf_status pf_result_segment(const pf_result* r, int32_t index, int32_t* start_fr
 }
 
 pf_status pf_result_file(pf_result* r, pf_format format, const char** data, size_t* size) {
-    if (format == PF_FORMAT_GLB) {
-        capi::clear_last_error();
-        return unsupported("GLB output is not in this build yet (JSON, BVH and NPY are)");
-    }
     return guarded([&] {
         expect_handle(r, "result");
         expect_handle(data, "data");

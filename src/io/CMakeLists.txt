@@ -4,6 +4,7 @@ add_library(pf_io STATIC
     motion_json.cpp
     bvh_reader.cpp
     bvh_writer.cpp
+    gltf_writer.cpp
     joints_to_bvh.cpp
     label_tsv.cpp
     motion_npy.cpp

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "io/bvh_writer.h"
+#include "io/gltf_writer.h"
 #include "io/joints_to_bvh.h"
 #include "io/motion_json.h"
 #include "io/npy.h"
@@ -92,6 +93,12 @@ std::string format_generated_motion(MotionFormat format, const GeneratedMotion& 
             return io::format_npy_f32(
                 {static_cast<size_t>(m.features.n_frames), static_cast<size_t>(m.features.dim)},
                 std::span<const float>(m.features.values));
+        case MotionFormat::Glb: {
+            json extras        = provenance;
+            extras["segments"] = segments;
+            return io::format_glb(io::animation_from_joints(m.joints, sk, m.fps), extras.dump(),
+                                  "phasefusion " + provenance["program"]["version"].get<std::string>());
+        }
         case MotionFormat::Json:
             break;
     }

@@ -11,7 +11,7 @@ namespace phasefusion::model {
 
 // The output files of `generate`, as bytes: what the CLI writes and the server answers, built in
 // one place so that the same request gives the same bytes from both.
-enum class MotionFormat { Bvh, Npy, Json };
+enum class MotionFormat { Bvh, Npy, Json, Glb };
 
 // What the provenance records beyond the request itself.
 struct ProvenanceSources {
@@ -28,8 +28,9 @@ nlohmann::json generated_segments_json(const GeneratedMotion& m, const GenerateR
 nlohmann::json generated_provenance_json(const GeneratedMotion& m, const GenerateRequest& q,
                                          const ModelInfo& info, const ProvenanceSources& sources);
 
-// OUT's bytes: JSON joints (the viewer's format, io/motion_json.h), BVH (SMPL-22, centimetres) or
-// npy features [T, D].
+// OUT's bytes: JSON joints (the viewer's format, io/motion_json.h), BVH (SMPL-22, centimetres),
+// npy features [T, D] or glTF binary (io/gltf_writer.h: the BVH's skeleton and rotations, metres,
+// the provenance in asset.extras).
 std::string format_generated_motion(MotionFormat format, const GeneratedMotion& m,
                                     const nlohmann::json& segments, const nlohmann::json& provenance);
 // What `generate` warns about before it runs `q` on `gen` (`model_file` as the user named it), one

@@ -71,7 +71,7 @@ GenerateCall parse_generate_call(const std::string& body, const ServeLimits& lim
     auto& s = call.settings;
     if (j.contains("format")) {
         PF_EXPECT_INPUT(j["format"].is_string() && format_from_name(j["format"].get<std::string>()),
-                        (Where{"", 0, "format"}), "must be \"json\", \"bvh\" or \"npy\", got {}",
+                        (Where{"", 0, "format"}), "must be \"json\", \"bvh\", \"npy\" or \"glb\", got {}",
                         j["format"].dump());
         call.format = format_from_name(j["format"].get<std::string>());
         j.erase("format");
@@ -184,6 +184,7 @@ std::optional<model::MotionFormat> format_from_name(const std::string& name) {
     if (name == "json") return model::MotionFormat::Json;
     if (name == "bvh") return model::MotionFormat::Bvh;
     if (name == "npy") return model::MotionFormat::Npy;
+    if (name == "glb") return model::MotionFormat::Glb;
     return std::nullopt;
 }
 
@@ -207,6 +208,7 @@ std::optional<model::MotionFormat> format_from_accept(const std::string& accept)
             return model::MotionFormat::Bvh;
         if (type == "application/x-npy" || type == "application/octet-stream")
             return model::MotionFormat::Npy;
+        if (type == "model/gltf-binary") return model::MotionFormat::Glb;
         pos = end + 1;
     }
     return std::nullopt;
@@ -218,6 +220,8 @@ const char* content_type_of(model::MotionFormat format) {
             return "application/x-bvh";
         case model::MotionFormat::Npy:
             return "application/x-npy";
+        case model::MotionFormat::Glb:
+            return "model/gltf-binary";
         case model::MotionFormat::Json:
             break;
     }

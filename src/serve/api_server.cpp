@@ -221,7 +221,7 @@ struct ApiServer::Impl {
         if (!format)
             return send_error(res, 406, "not_acceptable",
                               "Accept names no format we write: application/json, application/x-bvh, "
-                              "application/x-npy (or give \"format\")");
+                              "application/x-npy, model/gltf-binary (or give \"format\")");
         model::GenerateRequest q;
         try {
             q = model::request_from_timeline(call.timeline, call.settings);

@@ -111,6 +111,7 @@ TEST(CApi, ItsFilesAreTheCliFilesByteForByte) {
     EXPECT_EQ(file_of(r.get(), PF_FORMAT_JSON), cli_walk(dir, "json"));
     EXPECT_EQ(file_of(r.get(), PF_FORMAT_BVH), cli_walk(dir, "bvh"));
     EXPECT_EQ(file_of(r.get(), PF_FORMAT_NPY), cli_walk(dir, "npy"));
+    EXPECT_EQ(file_of(r.get(), PF_FORMAT_GLB), cli_walk(dir, "glb"));
     // Asked twice: the same borrowed bytes.
     const char *a = nullptr, *b = nullptr;
     size_t na = 0, nb = 0;
@@ -134,9 +135,8 @@ TEST(CApi, TheSideFileIsTheOneTheCliWritesBesideABvh) {
 TEST(CApi, UnknownWordsAreTheNoticesTheCliPrints) {
     TempDir dir;
     const fs::path out = dir / "z.json";
-    const RunResult c  = run({"generate", "a person zorbles forward", "--frames", "20", "--no-progress", "-o",
-                              out.string()},
-                             120);
+    const RunResult c  = run(
+         {"generate", "a person zorbles forward", "--frames", "20", "--no-progress", "-o", out.string()}, 120);
     ASSERT_EQ(c.exit_code, 0) << c.describe();
     auto r = generate({prompt("a person zorbles forward", 1)}, options_seed(1));
     ASSERT_EQ(pf_result_notice_count(r.get()), 1);
@@ -437,14 +437,13 @@ TEST(CApi, ManyThreadsGeneratingOnOneModelGetWhatEachGetsAlone) {
     }
 }
 
-TEST(CApi, GlbIsRefusedAsNotBuiltYet) {
-    auto r           = generate({prompt(kWalk, 1)}, options_seed(1));
-    const char* data = nullptr;
-    size_t size      = 0;
-    EXPECT_EQ(pf_result_file(r.get(), PF_FORMAT_GLB, &data, &size), PF_ERROR_UNSUPPORTED);
-    EXPECT_NE(std::string(pf_last_error()).find("GLB"), std::string::npos);
+TEST(CApi, AnUnknownFormatIsRefused) {
+    auto r               = generate({prompt(kWalk, 1)}, options_seed(1));
+    const char* data     = nullptr;
+    size_t size          = 0;
     volatile int unknown = 7;  // what a newer header's format would be to this library
     EXPECT_EQ(pf_result_file(r.get(), static_cast<pf_format>(unknown), &data, &size), PF_ERROR_BAD_INPUT);
+    EXPECT_NE(std::string(pf_last_error()).find("not a format"), std::string::npos) << pf_last_error();
 }
 
 TEST(CApi, TheVersionIsTheClis) {

@@ -146,7 +146,8 @@ TEST_F(ServeApi, SameBytesAsTheCli) {
         std::string body_format;
     };
     for (const Case& c :
-         {Case{"json", {}, ""}, Case{"bvh", {{"Accept", "application/x-bvh"}}, ""}, Case{"npy", {}, "npy"}}) {
+         {Case{"json", {}, ""}, Case{"bvh", {{"Accept", "application/x-bvh"}}, ""}, Case{"npy", {}, "npy"},
+          Case{"glb", {{"Accept", "model/gltf-binary"}}, ""}, Case{"glb", {}, "glb"}}) {
         std::string b = body;
         if (!c.body_format.empty()) b.insert(b.rfind('}'), ", \"format\": \"" + c.body_format + "\"");
         auto r = post("/v1/generate", b, c.headers);

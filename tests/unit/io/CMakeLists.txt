@@ -3,6 +3,7 @@ pf_add_test_executable(test_io unit
     bvh_reader_test.cpp
     bvh_writer_test.cpp
     float16_test.cpp
+    gltf_writer_test.cpp
     motion_json_test.cpp
     label_tsv_test.cpp
     npy_test.cpp
