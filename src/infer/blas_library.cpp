@@ -54,6 +54,8 @@ BlasLibrary open_library() {
     lib.sgemm           = symbol<decltype(&cblas_sgemm)>(handle, "cblas_sgemm");
     lib.set_num_threads = symbol<void (*)(int)>(handle, "openblas_set_num_threads");
     lib.get_num_threads = symbol<int (*)()>(handle, "openblas_get_num_threads");
+    // The OpenMP build's runtime (libgomp, loaded with it): what a call on this thread would use.
+    lib.threads_on_this_thread = reinterpret_cast<int (*)()>(::dlsym(handle, "omp_get_max_threads"));
     return lib;
 }
 

@@ -19,6 +19,10 @@ struct BlasLibrary {
     decltype(&cblas_sgemm) sgemm = nullptr;
     void (*set_num_threads)(int) = nullptr;
     int (*get_num_threads)()     = nullptr;
+    // The OpenMP build runs a call on as many threads as the calling thread's own OpenMP setting
+    // (omp_get_max_threads), which set_num_threads changes for the calling thread only; null for a
+    // build without OpenMP, whose count is the process-wide get_num_threads.
+    int (*threads_on_this_thread)() = nullptr;
     std::string kernels;  // "SKYLAKEX" when chosen here, else "" (the library's own choice)
 
     // Opened once, thread-safe; Io naming the package when libopenblas.so.0 cannot be opened.

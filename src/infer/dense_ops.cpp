@@ -96,11 +96,11 @@ void silu_inplace(float* x, size_t n) {
 int set_blas_threads(int n) {
     const BlasLibrary& blas = BlasLibrary::get();
     const int had           = blas.get_num_threads();
-    // Set even when the global count already says n: Debian's OpenBLAS is the OpenMP build, whose
-    // calls run as many threads as the calling thread's own OpenMP setting, which only
-    // set_num_threads on that thread changes. A thread that skipped it (a server worker, a library
-    // caller's thread) ran every product on all cores whatever it asked for, with other rounding.
-    if (n > 0) blas.set_num_threads(n);
+    // Asked of this thread's count, not the process-wide one: a thread that skipped the call because
+    // the process-wide count already said n (a server worker, a library caller's thread) ran every
+    // product on its own default team whatever it asked for, with other rounding.
+    const int here = blas.threads_on_this_thread ? blas.threads_on_this_thread() : had;
+    if (n > 0 && n != here) blas.set_num_threads(n);
     return had;
 }
 
