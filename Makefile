@@ -4,7 +4,7 @@ PRESET ?= release
 SHARED ?= ../shared
 DEMO   ?= build/demo
 
-.PHONY: deps build test demo asan asan-suite tsan format clean default-model
+.PHONY: deps build test demo wasm wasm-build asan asan-suite tsan format clean default-model
 
 deps:
 	./scripts/install-deps.sh
@@ -16,6 +16,7 @@ build: deps
 # The release suite, then the same tests under ASan + UBSan (the asan preset: torch-free layers and
 # the CLI without the PAE commands, in build-asan/). CI runs exactly this (.ci/run).
 test: build
+	$(MAKE) --no-print-directory wasm-build
 	ctest --preset $(PRESET)
 	$(MAKE) --no-print-directory asan-suite
 
@@ -26,6 +27,18 @@ demo:
 	cmake --preset demo
 	cmake --build --preset demo
 	./scripts/demo.sh $(DEMO)
+
+# The viewer's static mode (docs/library.md, "In the browser"): generation and the C API in
+# WebAssembly, with SIMD128 (build-wasm/) and without (build-wasm/nosimd/), written into build/web/wasm
+# beside the viewer that `build` copies into build/web, with the model in build/web/models. Serve
+# build/web from any static file server. `make test` builds it for the browser test (browser.static).
+wasm: deps wasm-build
+
+wasm-build:
+	cmake --preset wasm
+	cmake --build --preset wasm
+	cmake --preset wasm-nosimd
+	cmake --build --preset wasm-nosimd
 
 asan: deps asan-suite
 
@@ -49,4 +62,4 @@ default-model: build
 	./scripts/train-default-model.sh
 
 clean:
-	rm -rf build build-dev build-asan build-tsan
+	rm -rf build build-dev build-asan build-tsan build-wasm

@@ -3,6 +3,7 @@ add_library(pf_core STATIC
     cancel.cpp
     config_json.cpp
     error.cpp
+    float_chars.cpp
     huge_pages.cpp
     log.cpp
     parse.cpp

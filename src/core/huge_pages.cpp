@@ -3,12 +3,30 @@
 #include <sys/mman.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <new>
 #include <string>
 
 namespace phasefusion {
 
+#ifdef __EMSCRIPTEN__
+// WebAssembly has one linear memory and no pages to advise: plain heap memory, 64-byte aligned as
+// the weights need, without the 2 MiB of padding an emulated mmap would keep. Not zeroed: both
+// callers (a file read whole, weight memory) overwrite every byte, and a one-off 16 MB memset runs
+// in the engine's baseline tier (~0.1 s). A model file is read() into it (huge_pages_enabled), as
+// emscripten's file mmap is a copy anyway.
+std::shared_ptr<void> map_huge_pages(size_t n_bytes) {
+    if (n_bytes == 0) return nullptr;
+    void* p = std::aligned_alloc(64, (n_bytes + 63) / 64 * 64);
+    if (!p) throw std::bad_alloc();
+    return std::shared_ptr<void>(p, [](void* q) { std::free(q); });
+}
+
+bool huge_pages_enabled() {
+    return true;
+}
+#else
 std::shared_ptr<void> map_huge_pages(size_t n_bytes) {
     const size_t n = (n_bytes + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
     if (n == 0) return nullptr;
@@ -38,5 +56,6 @@ bool huge_pages_enabled() {
     }();
     return enabled;
 }
+#endif
 
 }  // namespace phasefusion

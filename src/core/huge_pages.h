@@ -15,7 +15,8 @@ constexpr size_t kHugePageBytes = size_t{2} << 20;
 
 // n_bytes rounded up to whole huge pages, starting on a huge-page boundary, read-write, zero (fresh
 // pages, touched only when used), advised as huge pages; unmapped with its last owner. Where the
-// kernel gives no huge pages these are ordinary pages. Throws std::bad_alloc when mmap fails.
+// kernel gives no huge pages these are ordinary pages. Throws std::bad_alloc when mmap fails. (The
+// browser build: 64-byte aligned heap memory, not zeroed; huge_pages.cpp says why.)
 std::shared_ptr<void> map_huge_pages(size_t n_bytes);
 
 // Whether madvised memory gets transparent huge pages here (Linux: "always" or "madvise" in

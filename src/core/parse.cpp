@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "core/float_chars.h"
+
 namespace phasefusion {
 
 long parse_int(std::string_view text, const Where& where, long lo, long hi) {
@@ -20,7 +22,7 @@ long parse_int(std::string_view text, const Where& where, long lo, long hi) {
 bool try_parse_double(std::string_view text, double& out) {
     // from_chars for double is in libstdc++ 12 and does not depend on the locale.
     if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-    auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+    auto [ptr, ec] = float_from_chars(text.data(), text.data() + text.size(), out);
     return ec == std::errc() && ptr == text.data() + text.size() && !text.empty();
 }
 

@@ -33,8 +33,10 @@ constexpr uint32_t rotr(uint32_t x, int n) {
     return (x >> n) | (x << (32 - n));
 }
 
-// One block of the portable compression function.
-void compress_portable(uint32_t* state, const uint8_t* p) {
+// One block of the portable compression function. Not inlined into the loop over a file's blocks:
+// WebAssembly engines move a function to their optimising tier between calls, never during one, so
+// a 16 MB model hashed in one call would run entirely in the baseline tier (0.5 s, against 0.1 s).
+__attribute__((noinline)) void compress_portable(uint32_t* state, const uint8_t* p) {
     uint32_t w[64];
     for (int i = 0; i < 16; ++i)
         w[i] = static_cast<uint32_t>(p[4 * i]) << 24 | static_cast<uint32_t>(p[4 * i + 1]) << 16 |

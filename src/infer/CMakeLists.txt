@@ -6,15 +6,22 @@ target_link_libraries(pf_random PUBLIC pf_core)
 pf_set_warnings(pf_random)
 
 # OpenBLAS is opened at run time (blas_library.h), not linked: only the CBLAS header is needed here,
-# the reference one (libblas-dev); the library (libopenblas0-openmp) must exist to run.
-find_path(PF_CBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas x86_64-linux-gnu REQUIRED)
-find_library(PF_OPENBLAS_LIBRARY NAMES libopenblas.so.0 openblas REQUIRED)
+# the reference one (libblas-dev); the library (libopenblas0-openmp) must exist to run. The browser
+# build has no BLAS: blas_builtin.cpp and the declarations in wasm/cblas.h stand in for it.
 add_library(pf_openblas_header INTERFACE)
-target_include_directories(pf_openblas_header SYSTEM INTERFACE ${PF_CBLAS_INCLUDE_DIR})
-target_link_libraries(pf_openblas_header INTERFACE ${CMAKE_DL_LIBS})
+if(EMSCRIPTEN)
+    set(PF_BLAS_SOURCE blas_builtin.cpp)
+    target_include_directories(pf_openblas_header INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/wasm)
+else()
+    set(PF_BLAS_SOURCE blas_library.cpp)
+    find_path(PF_CBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas x86_64-linux-gnu REQUIRED)
+    find_library(PF_OPENBLAS_LIBRARY NAMES libopenblas.so.0 openblas REQUIRED)
+    target_include_directories(pf_openblas_header SYSTEM INTERFACE ${PF_CBLAS_INCLUDE_DIR})
+    target_link_libraries(pf_openblas_header INTERFACE ${CMAKE_DL_LIBS})
+endif()
 
 add_library(pf_infer STATIC
-    blas_library.cpp
+    ${PF_BLAS_SOURCE}
     dense_ops.cpp
     compute_threads.cpp
     denoiser.cpp

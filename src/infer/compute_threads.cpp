@@ -93,6 +93,9 @@ Pool& pool() {
 }  // namespace
 
 void ComputeThreads::set_count(int n) {
+#if defined(__EMSCRIPTEN__) && !defined(__EMSCRIPTEN_PTHREADS__)
+    n = 1;  // a WebAssembly module built without threads cannot start one
+#endif
     pool().set_count(n);
 }
 int ComputeThreads::count() {

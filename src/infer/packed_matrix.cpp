@@ -9,6 +9,9 @@
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
+#if defined(__wasm_simd128__)
+#include <wasm_simd128.h>
+#endif
 
 namespace phasefusion::infer {
 
@@ -33,6 +36,19 @@ void panel_portable(const float* A, int lda, int rows, const float* panel, int K
         }
         add_row(C + static_cast<size_t>(r) * ldc, acc, n);
     }
+}
+
+// Rows in groups of G by Rows<G>, the rest (fewer than G) by the kernel of their own count.
+template <template <int> class Rows, int G, int... Tails>
+void panel_in_groups(const float* A, int lda, int rows, const float* panel, int K, float* C, int ldc, int n) {
+    int r = 0;
+    for (; r + G <= rows; r += G)
+        Rows<G>::run(A + static_cast<size_t>(r) * lda, lda, panel, K, C + static_cast<size_t>(r) * ldc, ldc,
+                     n);
+    const int left = rows - r;
+    const float* a = A + static_cast<size_t>(r) * lda;
+    float* c       = C + static_cast<size_t>(r) * ldc;
+    (void)((left == Tails ? (Rows<Tails>::run(a, lda, panel, K, c, ldc, n), true) : false) || ...);
 }
 
 #if defined(__x86_64__)
@@ -106,21 +122,44 @@ struct Avx2Rows {
     }
 };
 
-// Rows in groups of G by Rows<G>, the rest (fewer than G) by the kernel of their own count.
-template <template <int> class Rows, int G, int... Tails>
-void panel_in_groups(const float* A, int lda, int rows, const float* panel, int K, float* C, int ldc, int n) {
-    int r = 0;
-    for (; r + G <= rows; r += G)
-        Rows<G>::run(A + static_cast<size_t>(r) * lda, lda, panel, K, C + static_cast<size_t>(r) * ldc, ldc,
-                     n);
-    const int left = rows - r;
-    const float* a = A + static_cast<size_t>(r) * lda;
-    float* c       = C + static_cast<size_t>(r) * ldc;
-    (void)((left == Tails ? (Rows<Tails>::run(a, lda, panel, K, c, ldc, n), true) : false) || ...);
-}
-
 constexpr auto panel_avx512 = panel_in_groups<Avx512Rows, 6, 1, 2, 3, 4, 5>;
 constexpr auto panel_avx2   = panel_in_groups<Avx2Rows, 3, 1, 2>;
+#endif
+
+#if defined(__wasm_simd128__)
+// The browser build with SIMD128: R rows x V vectors of 4 columns, each k one load per vector and
+// one broadcast per row. The engine maps v128 values onto the CPU's 16 vector registers (x86-64),
+// so the R x V sums plus the V panel values must fit in them.
+template <int R, int V>
+void rows_simd128(const float* A, int lda, const float* panel, int K, float* C, int ldc, int col, int n) {
+    v128_t acc[R][V];
+    for (auto& a : acc)
+        for (auto& v : a) v = wasm_f32x4_splat(0.f);
+    for (int k = 0; k < K; ++k) {
+        const float* w = panel + static_cast<size_t>(k) * P + col;
+        v128_t wv[V];
+        for (int v = 0; v < V; ++v) wv[v] = wasm_v128_load(w + 4 * v);
+        for (int r = 0; r < R; ++r) {
+            const v128_t x = wasm_v128_load32_splat(A + static_cast<size_t>(r) * lda + k);
+            for (int v = 0; v < V; ++v) acc[r][v] = wasm_f32x4_add(acc[r][v], wasm_f32x4_mul(x, wv[v]));
+        }
+    }
+    for (int r = 0; r < R; ++r) {
+        alignas(16) float t[4 * V];
+        for (int v = 0; v < V; ++v) wasm_v128_store(t + 4 * v, acc[r][v]);
+        add_row(C + static_cast<size_t>(r) * ldc + col, t, std::clamp(n - col, 0, 4 * V));
+    }
+}
+
+template <int R>
+struct Simd128Rows {
+    static constexpr int kV = 4;  // 16 columns a pass: R = 2 keeps 8 sums and 4 panel values live
+    static void run(const float* A, int lda, const float* p, int K, float* C, int ldc, int n) {
+        for (int col = 0; col < n; col += 4 * kV) rows_simd128<R, kV>(A, lda, p, K, C, ldc, col, n);
+    }
+};
+
+constexpr auto panel_simd128 = panel_in_groups<Simd128Rows, 2, 1>;
 #endif
 
 using PanelKernel = void (*)(const float*, int, int, const float*, int, float*, int, int);
@@ -134,6 +173,9 @@ Kernel best_kernel() {
 #if defined(__x86_64__)
     if (__builtin_cpu_supports("avx512f")) return {"avx512", panel_avx512};
     if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return {"avx2", panel_avx2};
+#endif
+#if defined(__wasm_simd128__)
+    return {"simd128", panel_simd128};
 #endif
     return {"portable", panel_portable};
 }
@@ -166,6 +208,12 @@ void override_packed_kernel(const char* name) {
         PF_CHECK(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"),
                  "this CPU has no AVX2 and FMA");
         k = {"avx2", panel_avx2};
+        return;
+    }
+#endif
+#if defined(__wasm_simd128__)
+    if (n == "simd128") {
+        k = {"simd128", panel_simd128};
         return;
     }
 #endif

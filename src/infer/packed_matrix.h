@@ -37,8 +37,9 @@ class PackedMatrix {
     int out_ = 0, in_ = 0;
 };
 
-// Which kernel multiply_add runs on this CPU: "avx512", "avx2" or "portable". The override (tests:
-// every kernel on one machine) takes one of those names, or "" for the CPU's best.
+// Which kernel multiply_add runs on this CPU: "avx512", "avx2", "simd128" (WebAssembly) or
+// "portable". The override (tests: every kernel on one machine) takes one of those names, or "" for
+// the CPU's best.
 const char* packed_kernel_name();
 void override_packed_kernel(const char* name);
 

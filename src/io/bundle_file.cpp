@@ -4,9 +4,12 @@
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#ifndef __EMSCRIPTEN__
 #include <zlib.h>
+#endif
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cerrno>
 #include <charconv>
@@ -141,6 +144,55 @@ std::optional<BundleDType> parse_dtype(std::string_view name) {
     return std::nullopt;
 }
 
+#ifdef __EMSCRIPTEN__
+// The browser build has no zlib (emscripten's is a port fetched on first use): the same CRC,
+// sliced by 8 bytes as zlib does, so a 16 MB model still checks in tens of ms, not hundreds.
+namespace {
+
+using CrcTable = std::array<std::array<uint32_t, 256>, 8>;
+
+const CrcTable& crc_table() {
+    static const CrcTable table = [] {
+        CrcTable t{};
+        for (uint32_t i = 0; i < 256; ++i) {
+            uint32_t c = i;
+            for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+            t[0][i] = c;
+        }
+        for (uint32_t i = 0; i < 256; ++i)
+            for (size_t s = 1; s < 8; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFF];
+        return t;
+    }();
+    return table;
+}
+
+// A piece at a time, not inlined: WebAssembly engines move a function to their optimising tier
+// between calls, never during one (a model's largest entry is megabytes).
+__attribute__((noinline)) uint32_t crc_piece(uint32_t c, const unsigned char* p, size_t n) {
+    const CrcTable& t = crc_table();
+    for (; n >= 8; n -= 8, p += 8) {
+        uint32_t lo = 0, hi = 0;
+        std::memcpy(&lo, p, 4);
+        std::memcpy(&hi, p + 4, 4);
+        lo ^= c;
+        c = t[7][lo & 0xFF] ^ t[6][(lo >> 8) & 0xFF] ^ t[5][(lo >> 16) & 0xFF] ^ t[4][lo >> 24] ^
+            t[3][hi & 0xFF] ^ t[2][(hi >> 8) & 0xFF] ^ t[1][(hi >> 16) & 0xFF] ^ t[0][hi >> 24];
+    }
+    for (; n > 0; --n, ++p) c = t[0][(c ^ *p) & 0xFF] ^ (c >> 8);
+    return c;
+}
+
+}  // namespace
+
+uint32_t crc32(std::span<const std::byte> bytes) {
+    constexpr size_t kPiece = size_t{64} << 10;
+    uint32_t c              = 0xFFFFFFFFu;
+    const auto* p           = reinterpret_cast<const unsigned char*>(bytes.data());
+    for (size_t i = 0; i < bytes.size(); i += kPiece)
+        c = crc_piece(c, p + i, std::min(kPiece, bytes.size() - i));
+    return c ^ 0xFFFFFFFFu;
+}
+#else
 uint32_t crc32(std::span<const std::byte> bytes) {
     // zlib's is the same CRC (IEEE 802.3, reflected, initial and final XOR 0xFFFFFFFF), sliced over
     // several bytes at a time: a 16 MB model checks in a few ms instead of 40.
@@ -148,6 +200,7 @@ uint32_t crc32(std::span<const std::byte> bytes) {
     return static_cast<uint32_t>(
         ::crc32_z(0, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<z_size_t>(bytes.size())));
 }
+#endif
 
 // ---- writer ----
 

@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/float_chars.h"
 #include "motion/euler.h"
 
 namespace phasefusion::io {
@@ -34,7 +35,7 @@ bool iequals(std::string_view a, std::string_view b) {
 bool parse_number(std::string_view text, double& out) {
     if (!text.empty() && text.front() == '+') text.remove_prefix(1);
     if (text.empty()) return false;
-    auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+    auto [ptr, ec] = float_from_chars(text.data(), text.data() + text.size(), out);
     return ec == std::errc() && ptr == text.data() + text.size();
 }
 

@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/float_chars.h"
 
 namespace phasefusion::io {
 namespace {
@@ -86,15 +87,15 @@ std::string format_bvh(const BVHFile& input, const BVHWriteOptions& options) {
 
     fmt::format_to(std::back_inserter(out), "MOTION\nFrames: {}\nFrame Time: {:.9g}\n", bvh.n_frames,
                    bvh.frame_time);
-    // std::to_chars, not fmt::format_to: the same correctly rounded digits ("%.*f"), without parsing
-    // a format string per value (the motion block is nearly all of a file: 2 us a frame, not 12).
+    // to_chars (core/float_chars.h), not fmt::format_to: the same correctly rounded digits ("%.*f"),
+    // without parsing a format string per value (the motion block is nearly all of a file: 2 us a
+    // frame, not 12).
     out.reserve(out.size() + static_cast<size_t>(bvh.n_frames) * bvh.n_channels * (d + 6));
     char number[400];  // the largest double in fixed notation with 17 decimals fits
     for (int f = 0; f < bvh.n_frames; ++f) {
         for (int c = 0; c < bvh.n_channels; ++c) {
             if (c > 0) out.push_back(' ');
-            const auto r = std::to_chars(number, number + sizeof number, clean(bvh.value(f, c), half),
-                                         std::chars_format::fixed, d);
+            const auto r = fixed_to_chars(number, number + sizeof number, clean(bvh.value(f, c), half), d);
             PF_CHECK(r.ec == std::errc(), "BVH value {} does not fit {} decimals", bvh.value(f, c), d);
             out.append(number, r.ptr);
         }

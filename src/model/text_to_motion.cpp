@@ -38,8 +38,14 @@ TextToMotion TextToMotion::load(const fs::path& model) {
     // over every byte (~10 ms for 16 MB even with the SHA extensions): on a second thread while the
     // weights are converted. On unwinding the future waits for it before the reader goes.
     const io::BundleReader r = io::BundleReader::open(model);
-    std::future<std::string> digest =
-        std::async(std::launch::async | std::launch::deferred, [&r] { return sha256_hex(r.file_bytes()); });
+#if defined(__EMSCRIPTEN__) && !defined(__EMSCRIPTEN_PTHREADS__)
+    // A WebAssembly build without threads: its libc++ hangs in async|deferred instead of deferring.
+    constexpr auto kLaunch = std::launch::deferred;
+#else
+    constexpr auto kLaunch = std::launch::async | std::launch::deferred;
+#endif
+    std::future<std::string> digest = std::async(kLaunch, [&r] { return sha256_hex(r.file_bytes()); });
+
     auto impl         = std::make_unique<Impl>();
     impl->info        = read_model_info(r, model, "");
     impl->backend     = std::make_unique<InferBackend>(infer::InferModel::from_packed(r));

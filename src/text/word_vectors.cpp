@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/float_chars.h"
 
 namespace phasefusion::text {
 
@@ -66,7 +67,7 @@ class Scanner {
     float number() {
         skip_ws();
         float v      = 0;
-        auto [p, ec] = std::from_chars(s_.data() + pos_, s_.data() + s_.size(), v);
+        auto [p, ec] = float_from_chars(s_.data() + pos_, s_.data() + s_.size(), v);
         if (ec != std::errc()) fail("expected a number");
         pos_ = static_cast<size_t>(p - s_.data());
         return v;

@@ -13,3 +13,18 @@ if(PF_WITH_TORCH)
                      --out ${CMAKE_CURRENT_BINARY_DIR}/viewer)
     set_tests_properties(browser.viewer PROPERTIES LABELS browser TIMEOUT 180)
 endif()
+
+# The viewer's static mode (issue 32): static_test.mjs serves build/web from a plain file server of its
+# own (no phasefusion process) and checks window.phasefusion.generate in the WebAssembly builds
+# against this build's CLI. It needs the browser build in build/web/wasm (`make wasm`, run by `make
+# test`), which writes beside the release build's viewer only: other build folders have no test.
+if(NOT PF_SANITIZE AND PROJECT_BINARY_DIR STREQUAL "${PROJECT_SOURCE_DIR}/build")
+    find_program(PF_NODE node)
+    if(NOT PF_NODE)
+        set(PF_NODE node)
+    endif()
+    add_test(NAME browser.static
+             COMMAND ${PF_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/static_test.mjs --binary $<TARGET_FILE:phasefusion>
+                     --web-dir ${PROJECT_BINARY_DIR}/web --out ${CMAKE_CURRENT_BINARY_DIR}/static)
+    set_tests_properties(browser.static PROPERTIES LABELS browser TIMEOUT 240)
+endif()

@@ -38,6 +38,7 @@ let take       = null;
 let live       = null;
 let lastStream = null;
 let busy       = false;
+let mode       = null;  // "server" or "static" (api.js), once known
 
 function setStatus(text, {error = false} = {}) {
     ui.status.textContent = text;
@@ -65,7 +66,7 @@ function updateButtons() {
     ui.generate.disabled = busy || !!live;
     ui.live.textContent  = live ? 'Stop live' : 'Live';
     ui.live.classList.toggle('live-on', !!live);
-    ui.live.disabled         = busy && !live;
+    ui.live.disabled         = (busy && !live) || mode === 'static';
     ui.downloadBvh.disabled  = busy || !take;
     ui.downloadJson.disabled = busy || !(take || (live || lastStream)?.frames.length);
     ui.play.disabled         = !player.frames.length;
@@ -374,8 +375,20 @@ setInterval(() => {
     ui.stage.dataset.playing = String(player.playing);
 }, 100);
 
-api.modelInfo()
-    .then((model) => {
+// The server's model and limits, or in static mode the model the worker loaded (api.js).
+api.connection
+    .then(({mode: m, model}) => {
+        mode                       = m;
+        document.body.dataset.mode = m;
+        if (m === 'static') {
+            ui.modelInfo.textContent = `model: ${model.name} · in this browser (WebAssembly${
+                model.variant === 'simd' ? ' SIMD' : ''})`;
+            ui.modelInfo.title =
+                `phasefusion ${model.version}; no server: the motion is made on this machine`;
+            ui.live.title = 'Live mode needs phasefusion serve';
+            updateButtons();
+            return;
+        }
         const licence            = model.licence ? ` · ${model.licence.split(':')[0]}` : '';
         ui.modelInfo.textContent = `model: ${model.name}${licence}`;
         ui.modelInfo.title = model.licence || '';
@@ -389,10 +402,20 @@ api.modelInfo()
         if (Number.isInteger(model.defaults?.seed)) ui.seed.value = String(model.defaults.seed);
         if (model.skeleton) view.setSkeleton(model.skeleton);
     })
-    .catch((error) => setStatus(`The server did not answer /v1/model: ${error.message}`, {error: true}));
+    .catch(
+        (error) => setStatus(
+            `No server answered /v1/model, and static mode failed: ${error.message}`, {error: true}));
 
 updateButtons();
 document.body.dataset.state = 'ready';
+// For tests and other pages (web/README.md): the body of POST /v1/generate in, its answer out, in
+// either mode (api.generate).
+window.phasefusion = {
+    generate: (request) => api.generate(request),
+    ready: api.connection,
+    get mode() { return mode; },
+    get lastGenerateMs() { return api.lastGenerateMs(); }
+};
 // For debugging from the browser's console.
 window.pfViewer = {
     view,

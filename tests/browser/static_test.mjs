@@ -1,0 +1,307 @@
+#!/usr/bin/env node
+// The viewer's static mode end to end (issue 32): serves build/web from a plain static file server
+// inside this process (no phasefusion process runs), opens the page in Debian's headless Chromium
+// through playwright-core, and checks that window.phasefusion.generate(request), with request the
+// body of POST /v1/generate, answers the same motion JSON as the native CLI for the same request
+// (joints within 1e-4 m), on the SIMD build and on the fallback without SIMD (?wasm=nosimd); then that
+// the page's own Generate button plays a take in static mode. Prints, never asserts, the timings:
+// time to the first motion after the page starts loading, and per 10 s motion in each build.
+// Fails (never skips) when Chromium, web/node_modules or the WebAssembly build is missing.
+//
+//   node tests/browser/static_test.mjs --binary build/phasefusion --out build/tests/browser/static
+//       [--web-dir build/web (default: web/ beside the binary)] [--screenshot docs/figures/x.png]
+//       [--runs N (timed 10 s motions per build, default 5)]
+// PF_STATIC_SCREENSHOT=PATH does what --screenshot does.
+import {spawnSync} from 'node:child_process';
+import fs from 'node:fs';
+import http from 'node:http';
+import {createRequire} from 'node:module';
+import path from 'node:path';
+import {fileURLToPath} from 'node:url';
+
+const here    = path.dirname(fileURLToPath(import.meta.url));
+const webSrc  = path.resolve(here, '../../web');
+const started = Date.now();
+
+// The take the test compares: two prompts, the README's walk then a jump.
+const kRequest = {
+    prompts: [{text: 'a person walks forward', seconds: 5}, {text: 'a person jumps', seconds: 3}],
+    seed: 1
+};
+const kTolerance  = 1e-4;  // metres
+const kTenSeconds = {
+    prompts: [{text: 'a person walks forward', seconds: 10}],
+    seed: 1
+};
+
+function parseArgs(argv) {
+    const args = {
+        binary: null,
+        out: null,
+        'web-dir': null,
+        screenshot: process.env.PF_STATIC_SCREENSHOT || null,
+        runs: '5',
+        chromium: process.env.PF_CHROMIUM || '/usr/bin/chromium'
+    };
+    for (let i = 0; i < argv.length; i += 2) {
+        const key = argv[i].replace(/^--/, '');
+        if (!(key in args) || argv[i + 1] === undefined)
+            throw new Error(`unknown or incomplete option ${argv[i]}`);
+        args[key] = argv[i + 1];
+    }
+    if (!args.binary) throw new Error('give --binary PATH/phasefusion (the native reference)');
+    if (!args.out) throw new Error('give --out DIR (the reference motion and the screenshot go there)');
+    args['web-dir'] ??= path.join(path.dirname(args.binary), 'web');
+    args.runs       = Number(args.runs);
+    return args;
+}
+
+function log(message) {
+    console.log(`[static_test ${((Date.now() - started) / 1000).toFixed(1)} s] ${message}`);
+}
+
+class Failure extends Error {}
+function expect(condition, message) {
+    if (!condition) throw new Failure(message);
+}
+
+function loadPlaywright() {
+    const require = createRequire(path.join(webSrc, 'package.json'));
+    try {
+        return require('playwright-core');
+    } catch {
+        throw new Failure(
+            `playwright-core is not installed in ${webSrc}/node_modules: ` +
+            'run scripts/install-deps.sh (it runs `npm ci` in web/), or `cd web && npm ci`');
+    }
+}
+
+// Any static file server does; this one is a few lines of node, so that the test needs nothing else.
+// application/wasm matters: without it browsers refuse streaming compilation (and fall back).
+const kTypes = {
+    '.html': 'text/html; charset=utf-8',
+    '.js': 'text/javascript; charset=utf-8',
+    '.css': 'text/css; charset=utf-8',
+    '.wasm': 'application/wasm',
+    '.json': 'application/json',
+};
+function startStaticServer(root) {
+    const served  = [];
+    const missing = [];
+    const server  = http.createServer((req, res) => {
+         const url = new URL(req.url, 'http://localhost');
+         let file  = path.normalize(path.join(root, decodeURIComponent(url.pathname)));
+         const ok  = file.startsWith(root) && fs.existsSync(file);
+         if (ok && fs.statSync(file).isDirectory()) file = path.join(file, 'index.html');
+        if (!ok || !fs.existsSync(file)) {
+             missing.push(url.pathname);
+             res.writeHead(404, {'Content-Type': 'text/plain'});
+             res.end('not found');
+             return;
+        }
+         const bytes = fs.readFileSync(file);
+         served.push({path: url.pathname, bytes: bytes.length});
+         res.writeHead(200, {
+             'Content-Type': kTypes[path.extname(file)] || 'application/octet-stream',
+             'Content-Length': bytes.length
+         });
+         res.end(bytes);
+     });
+    return new Promise(
+        (resolve) => server.listen(
+            0, '127.0.0.1',
+            () => resolve({server, served, missing, url: `http://127.0.0.1:${server.address().port}`})));
+}
+
+// The native CLI's answer for kRequest: the same prompts, seconds and seed as flags.
+function nativeMotion(binary, out) {
+    const file = path.join(out, 'native.json');
+    const argv = ['generate', kRequest.prompts[0].text, '--seconds', String(kRequest.prompts[0].seconds)];
+    for (const p of kRequest.prompts.slice(1)) argv.push('--then', p.text, '--seconds', String(p.seconds));
+    argv.push('--seed', String(kRequest.seed), '-o', file);
+    const run = spawnSync(binary, argv, {encoding: 'utf8'});
+    expect(run.status === 0, `${binary} ${argv.join(' ')} failed (${run.status}): ${run.stderr}`);
+    return JSON.parse(fs.readFileSync(file, 'utf8'));
+}
+
+function maxJointDifference(a, b) {
+    expect(a.length === b.length, `${a.length} frames in the browser, ${b.length} natively`);
+    let worst = {d: 0, frame: 0, joint: 0};
+    a.forEach((frame, t) => frame.forEach((joint, j) => joint.forEach((v, k) => {
+        const d = Math.abs(v - b[t][j][k]);
+        if (!(d <= worst.d)) worst = {d, frame: t, joint: j};  // NaN counts as the worst
+    })));
+    return worst;
+}
+
+function median(values) {
+    const s = [...values].sort((x, y) => x - y);
+    return s[Math.floor(s.length / 2)];
+}
+
+// Opens the page (optionally ?wasm=VARIANT), calls window.phasefusion.generate as soon as it
+// exists, and returns the motion, the page-clock times and `runs` timed 10 s motions.
+async function openAndGenerate(context, url, query, runs, pageError) {
+    const page   = await context.newPage();
+    const errors = [];
+    page.on('pageerror', (error) => errors.push(`page error: ${error.message}`));
+    page.on(
+        'console',
+        (m) => m.type() === 'error' && pageError(m.text()) && errors.push(`console error: ${m.text()}`));
+    await page.goto(`${url}/${query}`);
+    const first = await page.evaluate(async (request) => {
+        while (!window.phasefusion) await new Promise((r) => setTimeout(r, 5));
+        const motion = await window.phasefusion.generate(request);
+        // performance.now() counts from the navigation's start: the first motion after page load.
+        const at            = performance.now();
+        const {mode, model} = await window.phasefusion.ready;
+        return {
+            motion,
+            first_motion_ms: at,
+            first_generate_ms: window.phasefusion.lastGenerateMs,
+            mode,
+            model,
+            ready_mode: window.phasefusion.mode
+        };
+    }, kRequest);
+    const times = await page.evaluate(async ([request, n]) => {
+        const ms = [];
+        for (let i = 0; i < n + 2; ++i) {  // two warm-up motions: the engine's optimising tier
+            const t0     = performance.now();
+            const motion = await window.phasefusion.generate(request);
+            if (i >= 2) ms.push(performance.now() - t0);
+            if (motion.n_frames !== 200) throw new Error(`a 10 s motion of ${motion.n_frames} frames`);
+        }
+        return ms;
+    }, [kTenSeconds, runs]);
+    return {page, errors, ...first, times};
+}
+
+async function run(args) {
+    expect(
+        fs.existsSync(args.chromium),
+        `${args.chromium} is missing: install Debian's chromium (scripts/install-deps.sh does), or set PF_CHROMIUM`);
+    const web = path.resolve(args['web-dir']);
+    for (const f
+             of ['index.html', 'wasm/phasefusion-simd.wasm', 'wasm/phasefusion-nosimd.wasm',
+                 'models/phasefusion-default.pfb'])
+        expect(
+            fs.existsSync(path.join(web, f)), `${web}/${f} is missing: build the browser build (make wasm)`);
+    const {chromium} = loadPlaywright();
+    fs.mkdirSync(args.out, {recursive: true});
+
+    const native = nativeMotion(args.binary, args.out);
+    log(`native reference: ${native.n_frames} frames`);
+    const {server, served, missing, url} = await startStaticServer(web);
+    // The page asks GET v1/model once to find out whether a server is behind it: the one 404 that
+    // static mode expects (Chromium logs it as a console error, filtered out below).
+    const pageError = (text) => !(text.includes('status of 404') && missing.every((p) => p === '/v1/model'));
+    log(`static server at ${url} for ${web}`);
+    let browser = null;
+    try {
+        browser       = await chromium.launch({
+                  executablePath: args.chromium,
+                  headless: true,
+                  args: [
+                '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+                '--ignore-gpu-blocklist'
+                  ],
+              });
+        const context = await browser.newContext({viewport: {width: 1200, height: 700}});
+        const sizes   = {};
+        for (const variant of ['simd', 'nosimd']) {
+            served.length = 0;
+            const r       = await openAndGenerate(
+                      context, url, variant === 'simd' ? '' : '?wasm=nosimd', args.runs, pageError);
+            expect(
+                r.mode === 'static' && r.ready_mode === 'static',
+                `the page runs in mode ${r.mode}, not static`);
+            expect(
+                r.model.variant === variant,
+                `the page loaded the ${r.model.variant} build, expected ${variant}`);
+            expect(
+                r.motion.format === 'phasefusion-motion' && Array.isArray(r.motion.joints),
+                'generate() did not answer the motion JSON');
+            expect(
+                r.motion.n_frames === native.n_frames,
+                `${r.motion.n_frames} frames in the browser, ${native.n_frames} natively`);
+            expect(
+                JSON.stringify(r.motion.segments.map((s) => [s.text, s.start_frame, s.end_frame])) ===
+                    JSON.stringify(native.segments.map((s) => [s.text, s.start_frame, s.end_frame])),
+                'the segments differ from the native ones');
+            const worst    = maxJointDifference(r.motion.joints, native.joints);
+            const wasm     = served.find((s) => s.path.endsWith('.wasm'));
+            const model    = served.find((s) => s.path.endsWith('.pfb'));
+            sizes[variant] = wasm?.bytes;
+            log(`${variant}: joints within ${worst.d.toExponential(2)} m of the native CLI's (frame ${
+                    worst.frame}, joint ${worst.joint}); first motion ${
+                    r.first_motion_ms.toFixed(0)} ms after ` +
+                `navigation (worker: instantiate ${
+                    r.model.timings.instantiate_ms.toFixed(
+                        0)} ms, model fetched ${r.model.timings.model_fetch_ms.toFixed(0)} ms, loaded in ${
+                    r.model.timings.load_ms.toFixed(0)} ms, ` +
+                `first motion made in ${r.first_generate_ms.toFixed(0)} ms); ` +
+                `10 s motion: median ${median(r.times).toFixed(1)} ms of ${r.times.length} ` +
+                `[${r.times.map((t) => t.toFixed(1)).join(', ')}]; downloads ${wasm?.path} ${
+                    wasm?.bytes} B, ${model?.path} ${model?.bytes} B`);
+            expect(
+                worst.d <= kTolerance,
+                `the browser's joints differ from the native CLI's by ${worst.d} m ` +
+                    `(frame ${worst.frame}, joint ${worst.joint}; tolerance ${kTolerance})`);
+            expect(
+                !served.some((s) => s.path.startsWith('/v1/') && s.path !== '/v1/model'),
+                'the page asked the (absent) server to generate');
+            expect(r.errors.length === 0, `the page reported errors:\n  ${r.errors.join('\n  ')}`);
+            await r.page.close();
+        }
+
+        // The page itself in static mode: prompts, Generate, the take plays.
+        const page   = await context.newPage();
+        const errors = [];
+        page.on('pageerror', (error) => errors.push(`page error: ${error.message}`));
+        page.on(
+            'console',
+            (m) => m.type() === 'error' && pageError(m.text()) && errors.push(`console error: ${m.text()}`));
+        await page.goto(`${url}/`);
+        await page.waitForFunction(() => document.body.dataset.mode === 'static', null, {timeout: 30000});
+        for (const p of kRequest.prompts) {
+            await page.fill('#prompt-text', p.text);
+            await page.fill('#prompt-seconds', String(p.seconds));
+            await page.click('#add-prompt');
+        }
+        await page.click('#generate');
+        await page.waitForFunction(() => document.body.dataset.state === 'playing', null, {timeout: 30000});
+        expect(
+            Number(await page.getAttribute('#stage', 'data-frames')) === native.n_frames,
+            'the page plays a take of another length');
+        expect(await page.isDisabled('#live'), 'Live is offered in static mode, which has no streams');
+        await page.waitForFunction(
+            () => Number(document.getElementById('stage').dataset.frame) >= 40, null, {timeout: 20000});
+        const shot = path.join(args.out, 'static.png');
+        await page.screenshot({path: shot});
+        if (args.screenshot) fs.copyFileSync(shot, args.screenshot);
+        log(`page: "${await page.textContent('#model-info')}", status "${
+                await page.textContent('#status')}"; ` +
+            `screenshot ${shot}${args.screenshot ? ` and ${args.screenshot}` : ''}`);
+        expect(errors.length === 0, `the page reported errors:\n  ${errors.join('\n  ')}`);
+        log('ok');
+    } finally {
+        await browser?.close().catch(() => {});
+        server.close();
+    }
+}
+
+// Ends itself before ctest's TIMEOUT (240 s) would kill it.
+const WATCHDOG_S = 200;
+setTimeout(() => {
+    console.error(`static_test: FAILED: still running after ${WATCHDOG_S} s`);
+    process.exit(1);
+}, WATCHDOG_S * 1000).unref();
+
+try {
+    await run(parseArgs(process.argv.slice(2)));
+    process.exit(0);
+} catch (error) {
+    console.error(`static_test: FAILED: ${error instanceof Failure ? error.message : error.stack || error}`);
+    process.exit(1);
+}
