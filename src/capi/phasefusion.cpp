@@ -2,8 +2,10 @@
 // the same pipeline the CLI and the server run, and turns exceptions into a status (c_api_status.h).
 #include "phasefusion.h"
 
+#include <cstring>
 #include <filesystem>
 #include <memory>
+#include <type_traits>
 
 #include "capi/c_api_request.h"
 #include "capi/c_api_result.h"
@@ -25,8 +27,13 @@ void expect_handle(const T* p, const char* what) {
     PF_EXPECT_INPUT(p != nullptr, (Where{"", 0, what}), "is NULL");
 }
 
-model::MotionFormat format_of(pf_format f) {
-    switch (f) {
+// A C caller may pass any integer as a pf_format (a newer header's value, a bad cast): it is read as
+// its bytes, since loading an out-of-range value as the enum is already undefined in C++.
+model::MotionFormat format_of(const pf_format& f) {
+    std::underlying_type_t<pf_format> code = 0;
+    static_assert(sizeof code == sizeof f);
+    std::memcpy(&code, &f, sizeof code);
+    switch (code) {
         case PF_FORMAT_JSON:
             return model::MotionFormat::Json;
         case PF_FORMAT_BVH:
@@ -35,10 +42,12 @@ model::MotionFormat format_of(pf_format f) {
             return model::MotionFormat::Npy;
         case PF_FORMAT_GLB:
             return model::MotionFormat::Glb;
+        default:
+            break;
     }
     throw Error(ErrorKind::BadInput, Where{"", 0, "format"},
                 fmt::format("{} is not a format this build writes (JSON 0, BVH 1, NPY 2, GLB 3)",
-                            static_cast<int>(f)));
+                            static_cast<long long>(code)));
 }
 
 model::GeneratedMotion run(const pf_model& m, const model::GenerateRequest& q) {
