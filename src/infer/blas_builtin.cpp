@@ -3,7 +3,8 @@
 // convolutions as C [M, N] = A [M, K] B^T + beta C with B the layer's weights [N, K]. B is packed
 // per call into panels of kCols outputs stored input-major, as PackedMatrix does for the Linears
 // (with M in the hundreds, packing costs well under 1 % of the product), so each A value, broadcast
-// once, meets a row of the panel; with SIMD128 that is kRows x kCols sums in 12 registers.
+// once, meets a row of the panel; with SIMD128 that is kRows x kCols = 8 sums and 4 panel vectors
+// live, which fit the 16 vector registers the engine maps them onto (3 rows spill: 20 % slower).
 #include <algorithm>
 #include <cstring>
 #include <vector>
@@ -19,7 +20,7 @@ namespace phasefusion::infer {
 namespace {
 
 constexpr int kCols = 16;
-constexpr int kRows = 3;
+constexpr int kRows = 2;
 
 // C[r, 0..n) += acc: only the panel's real columns.
 inline void add_row(float* c, const float* acc, int n) {

@@ -1,6 +1,8 @@
 #include "io/npy.h"
 
+#include <algorithm>
 #include <bit>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <numeric>
@@ -79,10 +81,12 @@ Header parse_header(std::string_view dict, const std::string& source) {
         size_t comma          = shape.find(',');
         std::string_view item = trim(shape.substr(0, comma));
         if (!item.empty()) {
-            size_t v = 0;
+            // 2^40, or less where size_t has 32 bits (the browser build), so that v * 10 cannot wrap.
+            constexpr uint64_t kMaxDimension = std::min<uint64_t>(uint64_t{1} << 40, SIZE_MAX / 10);
+            size_t v                         = 0;
             for (char c : item) {
                 PF_EXPECT_INPUT(c >= '0' && c <= '9', field(source, "shape"), "bad dimension '{}'", item);
-                PF_EXPECT_INPUT(v < (size_t{1} << 40), field(source, "shape"), "dimension '{}' is too large",
+                PF_EXPECT_INPUT(v < kMaxDimension, field(source, "shape"), "dimension '{}' is too large",
                                 item);
                 v = v * 10 + static_cast<size_t>(c - '0');
             }

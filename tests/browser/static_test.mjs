@@ -11,6 +11,8 @@
 //   node tests/browser/static_test.mjs --binary build/phasefusion --out build/tests/browser/static
 //       [--web-dir build/web (default: web/ beside the binary)] [--screenshot docs/figures/x.png]
 //       [--runs N (timed 10 s motions per build, default 5)]
+//       [--url http://127.0.0.1:PORT (a static server already serving the web dir, e.g.
+//        `python3 -m http.server -d build/web PORT`, instead of the test's own)]
 // PF_STATIC_SCREENSHOT=PATH does what --screenshot does.
 import {spawnSync} from 'node:child_process';
 import fs from 'node:fs';
@@ -39,6 +41,7 @@ function parseArgs(argv) {
         binary: null,
         out: null,
         'web-dir': null,
+        url: null,
         screenshot: process.env.PF_STATIC_SCREENSHOT || null,
         runs: '5',
         chromium: process.env.PF_CHROMIUM || '/usr/bin/chromium'
@@ -192,7 +195,9 @@ async function run(args) {
 
     const native = nativeMotion(args.binary, args.out);
     log(`native reference: ${native.n_frames} frames`);
-    const {server, served, missing, url} = await startStaticServer(web);
+    const own                       = await startStaticServer(web);
+    const {server, served, missing} = own;
+    const url                       = args.url ? args.url.replace(/\/$/, '') : own.url;
     // The page asks GET v1/model once to find out whether a server is behind it: the one 404 that
     // static mode expects (Chromium logs it as a console error, filtered out below).
     const pageError = (text) => !(text.includes('status of 404') && missing.every((p) => p === '/v1/model'));
@@ -208,7 +213,6 @@ async function run(args) {
                   ],
               });
         const context = await browser.newContext({viewport: {width: 1200, height: 700}});
-        const sizes   = {};
         for (const variant of ['simd', 'nosimd']) {
             served.length = 0;
             const r       = await openAndGenerate(
@@ -229,21 +233,20 @@ async function run(args) {
                 JSON.stringify(r.motion.segments.map((s) => [s.text, s.start_frame, s.end_frame])) ===
                     JSON.stringify(native.segments.map((s) => [s.text, s.start_frame, s.end_frame])),
                 'the segments differ from the native ones');
-            const worst    = maxJointDifference(r.motion.joints, native.joints);
-            const wasm     = served.find((s) => s.path.endsWith('.wasm'));
-            const model    = served.find((s) => s.path.endsWith('.pfb'));
-            sizes[variant] = wasm?.bytes;
+            const worst = maxJointDifference(r.motion.joints, native.joints);
+            const t     = r.model.timings;
+            const ms = (v) => `${v.toFixed(0)} ms`;
+            const file = (f) => `${f} ${fs.statSync(path.join(web, f)).size} B`;
             log(`${variant}: joints within ${worst.d.toExponential(2)} m of the native CLI's (frame ${
-                    worst.frame}, joint ${worst.joint}); first motion ${
-                    r.first_motion_ms.toFixed(0)} ms after ` +
-                `navigation (worker: instantiate ${
-                    r.model.timings.instantiate_ms.toFixed(
-                        0)} ms, model fetched ${r.model.timings.model_fetch_ms.toFixed(0)} ms, loaded in ${
-                    r.model.timings.load_ms.toFixed(0)} ms, ` +
-                `first motion made in ${r.first_generate_ms.toFixed(0)} ms); ` +
-                `10 s motion: median ${median(r.times).toFixed(1)} ms of ${r.times.length} ` +
-                `[${r.times.map((t) => t.toFixed(1)).join(', ')}]; downloads ${wasm?.path} ${
-                    wasm?.bytes} B, ${model?.path} ${model?.bytes} B`);
+                worst.frame}, joint ${worst.joint})`);
+            log(`${variant}: first motion ${ms(r.first_motion_ms)} after navigation; the worker: created at ${
+                ms(t.worker_created_ms)}, module instantiated ${ms(t.instantiate_ms)} and model fetched ${
+                ms(t.model_fetch_ms)} after that, model loaded in ${ms(t.load_ms)}, first motion made in ${
+                ms(r.first_generate_ms)}`);
+            log(`${variant}: 10 s motion: median ${median(r.times).toFixed(1)} ms of ${r.times.length} [${
+                r.times.map((v) => v.toFixed(1)).join(', ')}]`);
+            log(`${variant}: downloads ${file(`wasm/phasefusion-${variant}.wasm`)}, ${
+                file(`wasm/phasefusion-${variant}.js`)}, ${file('models/phasefusion-default.pfb')}`);
             expect(
                 worst.d <= kTolerance,
                 `the browser's joints differ from the native CLI's by ${worst.d} m ` +

@@ -101,6 +101,17 @@ export async function generate(request) {
     return type.startsWith('text/') || type.includes('bvh') ? response.text() : response.arrayBuffer();
 }
 
+// For tests and other pages (web/README.md), set as soon as this module runs (index.html loads it
+// before the viewer): the body of POST /v1/generate in, its answer out, in either mode.
+let connectedMode = null;
+connection.then(({mode}) => (connectedMode = mode), () => {});
+window.phasefusion = {
+    generate,
+    ready: connection,
+    get mode() { return connectedMode; },  // "server" or "static" once known, else null
+    get lastGenerateMs() { return lastGenerateMs(); }
+};
+
 // request: {text, seed, fps, ...}; answers {id, url, fps}.
 export async function startStream(request) {
     if (await isStatic()) throw serverOnly('Live mode');

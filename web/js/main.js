@@ -408,14 +408,6 @@ api.connection
 
 updateButtons();
 document.body.dataset.state = 'ready';
-// For tests and other pages (web/README.md): the body of POST /v1/generate in, its answer out, in
-// either mode (api.generate).
-window.phasefusion = {
-    generate: (request) => api.generate(request),
-    ready: api.connection,
-    get mode() { return mode; },
-    get lastGenerateMs() { return api.lastGenerateMs(); }
-};
 // For debugging from the browser's console.
 window.pfViewer = {
     view,
