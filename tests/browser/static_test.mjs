@@ -167,6 +167,19 @@ async function openAndGenerate(context, url, query, runs, pageError) {
             ready_mode: window.phasefusion.mode
         };
     }, kRequest);
+    // A bad body is refused as the server refuses it: its code and a message naming the field.
+    const refused = await page.evaluate(async () => {
+        try {
+            await window.phasefusion.generate({prompts: [{text: 'a person walks', seconds: -1}]});
+            return null;
+        } catch (error) {
+            return {code: error.code, message: error.message};
+        }
+    });
+    expect(
+        refused && refused.code === 'bad_request' && /prompts\[0\]\.seconds/.test(refused.message),
+        `a negative length was not refused as bad_request naming prompts[0].seconds: ${
+            JSON.stringify(refused)}`);
     const times = await page.evaluate(async ([request, n]) => {
         const ms = [];
         for (let i = 0; i < n + 2; ++i) {  // two warm-up motions: the engine's optimising tier
