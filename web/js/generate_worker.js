@@ -39,7 +39,13 @@ async function init(variant) {
     const started = performance.now();
     const modelResponse =
         fetch(new URL('models/phasefusion-default.pfb', base));  // beside the module's download
-    importScripts(new URL(`wasm/phasefusion-${variant}.js`, base).href);
+    try {
+        importScripts(new URL(`wasm/phasefusion-${variant}.js`, base).href);
+    } catch (error) {
+        throw new Error(
+            `cannot load wasm/phasefusion-${variant}.js (${error.message}): ` +
+            'this folder has no browser build; run `make wasm`');
+    }
     M                  = await createPhaseFusion({locateFile: (file) => new URL(`wasm/${file}`, base).href});
     const instantiated = performance.now();
     const response     = await modelResponse;
