@@ -118,13 +118,33 @@ function startStaticServer(root) {
 
 // The native CLI's answer for kRequest: the same prompts, seconds and seed as flags.
 function nativeMotion(binary, out) {
-    const file = path.join(out, 'native.json');
-    const argv = ['generate', kRequest.prompts[0].text, '--seconds', String(kRequest.prompts[0].seconds)];
-    for (const p of kRequest.prompts.slice(1)) argv.push('--then', p.text, '--seconds', String(p.seconds));
-    argv.push('--seed', String(kRequest.seed), '-o', file);
-    const run = spawnSync(binary, argv, {encoding: 'utf8'});
-    expect(run.status === 0, `${binary} ${argv.join(' ')} failed (${run.status}): ${run.stderr}`);
-    return JSON.parse(fs.readFileSync(file, 'utf8'));
+    const read = (ext) => {
+        const file = path.join(out, `native.${ext}`);
+        const argv = ['generate', kRequest.prompts[0].text, '--seconds', String(kRequest.prompts[0].seconds)];
+        for (const p of kRequest.prompts.slice(1))
+            argv.push('--then', p.text, '--seconds', String(p.seconds));
+        argv.push('--seed', String(kRequest.seed), '-o', file);
+        const run = spawnSync(binary, argv, {encoding: 'utf8'});
+        expect(run.status === 0, `${binary} ${argv.join(' ')} failed (${run.status}): ${run.stderr}`);
+        return fs.readFileSync(file, 'utf8');
+    };
+    return {motion: JSON.parse(read('json')), bvh: read('bvh')};
+}
+
+// The largest difference between the numbers of two BVH texts that have the same words otherwise
+// (the browser's floats differ from the native ones in the last bits; its "%.*f" must not).
+function maxBvhDifference(a, b) {
+    const wa = a.split(/\s+/), wb = b.split(/\s+/);
+    expect(wa.length === wb.length, `the BVH has ${wa.length} words in the browser, ${wb.length} natively`);
+    let worst = 0;
+    wa.forEach((w, i) => {
+        const x = Number(w), y = Number(wb[i]);
+        if (Number.isNaN(x) || Number.isNaN(y))
+            expect(w === wb[i], `BVH word ${i}: "${w}" in the browser, "${wb[i]}" natively`);
+        else
+            worst = Math.max(worst, Math.abs(x - y));
+    });
+    return worst;
 }
 
 function maxJointDifference(a, b) {
@@ -206,7 +226,7 @@ async function run(args) {
     const {chromium} = loadPlaywright();
     fs.mkdirSync(args.out, {recursive: true});
 
-    const native = nativeMotion(args.binary, args.out);
+    const {motion: native, bvh: nativeBvh} = nativeMotion(args.binary, args.out);
     log(`native reference: ${native.n_frames} frames`);
     const own                       = await startStaticServer(web);
     const {server, served, missing} = own;
@@ -268,6 +288,12 @@ async function run(args) {
                 !served.some((s) => s.path.startsWith('/v1/') && s.path !== '/v1/model'),
                 'the page asked the (absent) server to generate');
             expect(r.errors.length === 0, `the page reported errors:\n  ${r.errors.join('\n  ')}`);
+            // The BVH of the same request: the same text but for the last digits (cm, degrees).
+            const bvh =
+                await r.page.evaluate((q) => window.phasefusion.generate({...q, format: 'bvh'}), kRequest);
+            const bvhDiff = maxBvhDifference(bvh, nativeBvh);
+            log(`${variant}: the BVH's numbers within ${bvhDiff.toExponential(2)} of the native CLI's`);
+            expect(bvhDiff <= 0.01, `the browser's BVH differs from the native one by ${bvhDiff}`);
             await r.page.close();
         }
 
