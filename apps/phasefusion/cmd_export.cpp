@@ -48,21 +48,20 @@ RunFn setup_export(CLI::App& app) {
         io::JointsToBVHOptions options;
         options.fps             = o->fps > 0 ? o->fps : sk.fps;
         options.units_per_metre = o->units == "cm" ? 100.0 : 1.0;
-        io::BVHFile bvh;
+        // Only the file asked for is made; a fit that fails names the input either way.
         try {
-            bvh = io::joints_to_bvh(joints, sk, options);
+            if (ext == ".glb") {
+                // glTF is metres whatever --units says (the spec's unit): the joints are metres here.
+                const std::string extras = fmt::format(R"({{"source": {}}})", nlohmann::json(o->in).dump());
+                write_file_atomic(o->out,
+                                  io::format_glb(io::animation_from_joints(joints, sk, options.fps), extras,
+                                                 std::string("phasefusion ") + kPhasefusionVersion));
+            } else {
+                io::write_bvh(o->out, io::joints_to_bvh(joints, sk, options));
+            }
         } catch (Error& e) {
             e.set_file_if_empty(o->in);
             throw;
-        }
-        if (ext == ".glb") {
-            // glTF is metres whatever --units says (the spec's unit): the joints are metres here.
-            const std::string extras = fmt::format(R"({{"source": {}}})", nlohmann::json(o->in).dump());
-            write_file_atomic(o->out,
-                              io::format_glb(io::animation_from_joints(joints, sk, options.fps), extras,
-                                             std::string("phasefusion ") + kPhasefusionVersion));
-        } else {
-            io::write_bvh(o->out, bvh);
         }
         log::info("export", "{}: {} frames at {} fps, {} joints", o->out, joints.n_frames, options.fps,
                   sk.n_joints());

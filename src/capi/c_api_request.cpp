@@ -83,6 +83,14 @@ std::string c_field_name(const std::string& timeline_field) {
 
 }  // namespace
 
+std::function<void(int, int)> progress_step(pf_progress_fn progress, void* user_data) {
+    if (!progress) return {};
+    return [progress, user_data](int done, int total) {
+        if (progress(user_data, done, total) != 0)
+            throw Error(ErrorKind::Cancelled, {}, "the progress callback cancelled the generation");
+    };
+}
+
 void init_options(pf_options* options, size_t size) {
     PF_EXPECT_INPUT(options != nullptr, (Where{"", 0, "options"}), "is NULL");
     pf_options d  = default_options();
@@ -154,14 +162,7 @@ model::GenerateRequest request_of(const pf_prompt* prompts, size_t n_prompts, co
             PF_EXPECT_INPUT(std::isfinite(q.start_pose[i]), (Where{"", 0, "options.start_pose"}),
                             "value {} is not finite", i);
     }
-    if (o.progress) {
-        const pf_progress_fn fn = o.progress;
-        void* user              = o.progress_user_data;
-        q.on_step               = [fn, user](int done, int total) {
-            if (fn(user, done, total) != 0)
-                throw Error(ErrorKind::Cancelled, {}, "the progress callback cancelled the generation");
-        };
-    }
+    q.on_step = progress_step(o.progress, o.progress_user_data);
     return q;
 }
 

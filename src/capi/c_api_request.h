@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "model/generate_settings.h"
@@ -20,6 +21,10 @@ void init_prompt(pf_prompt* prompt, size_t size);
 // fields would be ignored without a word).
 pf_options read_options(const pf_options* options);
 pf_prompt read_prompt(const pf_prompt* prompt, size_t index);
+
+// A request's on_step for a C progress callback: a non-zero answer throws Cancelled, which stops
+// the generation at that step. Empty for a NULL callback.
+std::function<void(int, int)> progress_step(pf_progress_fn progress, void* user_data);
 
 // The request `generate` would run for these prompts and options (model::request_from_timeline),
 // checked against the ranges the CLI and timeline files accept; BadInput naming the field

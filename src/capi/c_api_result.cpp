@@ -2,8 +2,8 @@
 
 #include <memory>
 
+#include "io/gltf_writer.h"
 #include "motion/hml_skeleton.h"
-#include "motion/rigid_fit.h"
 
 extern const char* const kPhasefusionVersion;
 
@@ -40,20 +40,21 @@ pf_result* make_result(const pf_model& model, model::GeneratedMotion motion, mod
 void ensure_rotations(pf_result& r) {
     std::lock_guard lock(r.lazy_mutex);
     if (r.local_rotations) return;
-    const auto& sk                        = motion::t2m_skeleton();
-    const motion::RigidFit fit            = motion::fit_rigid_skeleton(r.motion.joints, sk);
-    const std::vector<motion::Quat> local = motion::local_rotations(fit, sk);
-    std::vector<float> q(local.size() * 4), rest(fit.rest.size() * 3, 0.0f);
+    // The skeleton the BVH and the .glb hold (the rigid fit's rest offsets and local rotations).
+    const io::SkeletonAnimation a =
+        io::animation_from_joints(r.motion.joints, motion::t2m_skeleton(), r.motion.fps);
+    const std::vector<motion::Quat>& local = a.local;
+    std::vector<float> q(local.size() * 4), rest(a.rest.size() * 3, 0.0f);
     for (size_t i = 0; i < local.size(); ++i) {
         q[i * 4 + 0] = static_cast<float>(local[i].w);
         q[i * 4 + 1] = static_cast<float>(local[i].x);
         q[i * 4 + 2] = static_cast<float>(local[i].y);
         q[i * 4 + 3] = static_cast<float>(local[i].z);
     }
-    for (size_t k = 1; k < fit.rest.size(); ++k) {
-        rest[k * 3 + 0] = static_cast<float>(fit.rest[k].x);
-        rest[k * 3 + 1] = static_cast<float>(fit.rest[k].y);
-        rest[k * 3 + 2] = static_cast<float>(fit.rest[k].z);
+    for (size_t k = 1; k < a.rest.size(); ++k) {
+        rest[k * 3 + 0] = static_cast<float>(a.rest[k].x);
+        rest[k * 3 + 1] = static_cast<float>(a.rest[k].y);
+        rest[k * 3 + 2] = static_cast<float>(a.rest[k].z);
     }
     r.rest_offsets    = std::move(rest);
     r.local_rotations = std::move(q);

@@ -134,11 +134,7 @@ pf_status pf_generate_json(const pf_model* model, const char* request_json, pf_p
         model::GenerateRequest q       = model::request_from_timeline(call.timeline, call.settings);
         if (const auto over = serve::over_budget(serve::work_of(q), limits))
             throw Error(ErrorKind::BadInput, Where{"", 0, "body"}, *over);
-        if (progress)
-            q.on_step = [progress, progress_user_data](int done, int total) {
-                if (progress(progress_user_data, done, total) != 0)
-                    throw Error(ErrorKind::Cancelled, {}, "the progress callback cancelled the generation");
-            };
+        q.on_step = capi::progress_step(progress, progress_user_data);
         *out = capi::make_result(*model, run(*model, q), q, call.format.value_or(model::MotionFormat::Json));
     });
 }
