@@ -1,5 +1,6 @@
 // The viewer page: prompts -> `POST /v1/generate` -> a take played on the skeleton, or a live
 // stream (`/v1/streams`) played as it arrives, with new prompts sent while it plays (docs/serve.md).
+// A path clicked on the floor goes with Generate as the request's "path" (docs/viewer.md).
 import * as api from './api.js';
 import {Player} from './player.js';
 import {SkeletonView} from './skeleton_view.js';
@@ -25,6 +26,10 @@ const ui = {
     clock: $('clock'),
     stage: $('stage'),
     modelInfo: $('model-info'),
+    view: $('view'),
+    drawPath: $('draw-path'),
+    clearPath: $('clear-path'),
+    pathInfo: $('path-info'),
 };
 
 const view    = new SkeletonView($('view'));
@@ -39,6 +44,9 @@ let live       = null;
 let lastStream = null;
 let busy       = false;
 let mode       = null;  // "server" or "static" (api.js), once known
+// The path to follow: [[x, z], ...] metres on the floor, as clicked; sent with Generate from 2 points.
+let pathPoints = [];
+let drawing    = false;
 
 function setStatus(text, {error = false} = {}) {
     ui.status.textContent = text;
@@ -92,7 +100,72 @@ function generateRequest(list) {
     };
     // A seamless loop is one prompt's (docs/composition.md); playback repeats a take either way.
     if (ui.loop.checked && list.length === 1) request.loop = true;
+    // With a path the take starts at its first point facing the second and ends at the last; its
+    // length comes from the path, the prompts' seconds only share it out (docs/serve.md).
+    if (pathPoints.length >= 2) request.path = {points: pathPoints.map(([x, z]) => [round(x), round(z)])};
     return request;
+}
+
+const round = (v) => Math.round(v * 1000) / 1000;  // millimetres: what a click can mean
+
+// Drawing a path ------------------------------------------------------------------------------------
+
+function pathLength(points) {
+    let length = 0;
+    for (let i = 1; i < points.length; i++)
+        length += Math.hypot(points[i][0] - points[i - 1][0], points[i][1] - points[i - 1][1]);
+    return length;
+}
+
+function showPathInfo() {
+    const n = pathPoints.length;
+    ui.pathInfo.textContent = !n ? (drawing ? 'click on the floor to add points' :
+                                              'no path: the take goes where the prompts take it') :
+        `${n} point${n === 1 ? '' : 's'}, ${pathLength(pathPoints).toFixed(2)} m` +
+            (n < 2 ? ': one more to make a path' : drawing ? '' : '; Generate follows it');
+    ui.drawPath.textContent = drawing ? 'Done' : 'Draw path';
+    ui.drawPath.classList.toggle('drawing', drawing);
+    ui.drawPath.setAttribute('aria-pressed', String(drawing));
+    ui.view.classList.toggle('drawing', drawing);
+    ui.clearPath.disabled = !n && !view.drawnPath;
+    document.body.dataset.pathPoints = String(n);
+}
+
+function setDrawing(on) {
+    drawing = on;
+    // The camera follows the root while a take plays: hold it still while points go down.
+    if (on) player.pause();
+    showPathInfo();
+}
+
+function addPathPoint(x, z) {
+    if (!drawing) return;
+    const last = pathPoints[pathPoints.length - 1];
+    if (last && Math.hypot(x - last[0], z - last[1]) < 0.05) return;  // a double click: one point
+    pathPoints.push([x, z]);
+    view.setDrawnPath(pathPoints);
+    showPathInfo();
+}
+
+function removeLastPathPoint() {
+    pathPoints.pop();
+    view.setDrawnPath(pathPoints);
+    showPathInfo();
+}
+
+function clearPath() {
+    pathPoints = [];
+    view.setDrawnPath(null);
+    showPathInfo();
+}
+
+// The frames a take's request pinned poses at: provenance.request.keyframes, [{frame, joints}] or
+// bare frame numbers (the request sent, where the answer does not repeat them).
+function keyframesOf(motion, request) {
+    const list = motion.provenance?.request?.keyframes ?? request?.keyframes ?? [];
+    return (Array.isArray(list) ? list : [])
+        .map((k) => (typeof k === 'number' ? k : k?.frame))
+        .filter((f) => Number.isInteger(f) && f >= 0 && f < motion.n_frames);
 }
 
 async function generate() {
@@ -113,7 +186,12 @@ async function generate() {
         lastStream   = null;
         view.setSkeleton(motion.skeleton);
         view.setPath(motion.joints);
-        bar.set(motion.segments, motion.n_frames);
+        // The path the server followed, as its provenance records it (else the one sent), stays on
+        // the floor while the take plays.
+        const followed = motion.provenance?.request?.path?.points ?? request.path?.points;
+        if (followed) view.setDrawnPath(followed);
+        showPathInfo();
+        bar.set(motion.segments, motion.n_frames, motion.n_frames, keyframesOf(motion, request));
         player.loop = ui.loop.checked;
         player.load(motion.joints, motion.fps);
         player.play();
@@ -227,7 +305,7 @@ function drawLiveBar(stream) {
     const shown = [...stream.segments, ...pending];
     const end   = shown.reduce((m, s) => Math.max(m, s.end_frame), stream.frames.length);
     // Room for one more second, so the newest frames are not pinned to the right edge.
-    bar.set(shown, end + stream.fps, stream.frames.length);
+    bar.set(shown, end + stream.fps, stream.frames.length, []);
     ui.stage.dataset.segments = String(stream.segments.length);
 }
 
@@ -346,7 +424,13 @@ ui.promptForm.addEventListener('submit', (event) => {
     else
         prompts.add(text, seconds);
 });
-ui.generate.addEventListener('click', generate);
+ui.generate.addEventListener('click', () => {
+    if (drawing) setDrawing(false);
+    generate();
+});
+ui.drawPath.addEventListener('click', () => setDrawing(!drawing));
+ui.clearPath.addEventListener('click', clearPath);
+view.onFloorClick = addPathPoint;
 ui.live.addEventListener('click', () => (live ? endLive('stopped by the user') : startLive()));
 ui.downloadBvh.addEventListener('click', downloadBvh);
 ui.downloadJson.addEventListener('click', downloadJson);
@@ -367,6 +451,12 @@ document.addEventListener('keydown', (event) => {
     if (event.code === 'Space' && !typing) {
         event.preventDefault();
         player.toggle();
+    }
+    if (event.key === 'Escape' && drawing) setDrawing(false);
+    const editing = event.target instanceof HTMLInputElement || event.target instanceof HTMLSelectElement;
+    if (event.key === 'Backspace' && drawing && !editing) {
+        event.preventDefault();
+        removeLastPathPoint();
     }
 });
 // The button follows the player, which also stops by itself at the end of a take.
@@ -407,11 +497,16 @@ api.connection
             `No server answered /v1/model, and static mode failed: ${error.message}`, {error: true}));
 
 updateButtons();
+showPathInfo();
 document.body.dataset.state = 'ready';
 // For debugging from the browser's console.
 window.pfViewer = {
     view,
     player,
     get take() { return take; },
-    get live() { return live; }
+    get live() { return live; },
+    get path() { return pathPoints.map((p) => [...p]); },  // the drawn path, [[x, z], ...]
+    get drawing() { return drawing; },
+    // Where a floor point [x, z] is on the page (client pixels), for scripted clicks.
+    screenPoint: (x, z) => view.screenPoint([x, 0, z])
 };

@@ -1,6 +1,7 @@
 // The prompts the user lines up (text and seconds each, editable, removable) and the bar under the
 // view that shows the segments of the motion being played: one block per prompt, sized by its
-// frames, the joins between them marked, the blend region hatched, and the playhead.
+// frames, the joins between them marked, the blend region hatched, the keyframes a request pinned
+// (small ticks), and the playhead.
 
 export class PromptList {
     constructor(listElement) { this.list = listElement; }
@@ -63,8 +64,9 @@ export class SegmentBar {
     constructor(element, onSeek) {
         this.element  = element;
         this.total    = 0;
-        this.segments = [];
-        this.received = 0;
+        this.segments  = [];
+        this.received  = 0;
+        this.keyframes = [];
         element.addEventListener('click', (event) => {
             if (!this.total) return;
             const box = element.getBoundingClientRect();
@@ -74,10 +76,12 @@ export class SegmentBar {
 
     // segments: [{text, start_frame, end_frame, blend_frames?, pending?}]; total: frames the bar spans
     // (a live stream: the frames planned so far); received: frames that have arrived.
-    set(segments, total, received = total) {
-        this.segments = segments;
-        this.total    = Math.max(total, 1);
-        this.received = received;
+    // keyframes: output frames where the request pinned a pose; drawn as ticks, kept until changed.
+    set(segments, total, received = total, keyframes = this.keyframes) {
+        this.segments  = segments;
+        this.total     = Math.max(total, 1);
+        this.received  = received;
+        this.keyframes = keyframes;
         this.draw();
     }
 
@@ -112,6 +116,14 @@ export class SegmentBar {
                 this.element.append(join);
             }
         });
+        for (const frame of this.keyframes) {
+            const tick         = document.createElement('div');
+            tick.className     = 'keyframe';
+            tick.style.left    = pct(frame);
+            tick.title         = `keyframe at frame ${frame}`;
+            tick.dataset.frame = frame;
+            this.element.append(tick);
+        }
         this.receivedBar             = document.createElement('div');
         this.receivedBar.className   = 'received';
         this.receivedBar.style.width = pct(this.received);
