@@ -62,3 +62,8 @@ pf_set_warnings(cleanup_figures)
 add_executable(bench_capi capi_bench.cpp)
 target_link_libraries(bench_capi PRIVATE phasefusion_shared pf_generate pf_core)
 pf_set_warnings(bench_capi)
+
+# Paths and keyframes (issue 33): docs/control.md's tables and pictures.
+add_executable(bench_control control_bench.cpp)
+target_link_libraries(bench_control PRIVATE pf_generate pf_eval_motion pf_rig pf_plot pf_io pf_core PkgConfig::CAIRO)
+pf_set_warnings(bench_control)

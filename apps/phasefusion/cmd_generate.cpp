@@ -11,6 +11,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/parse.h"
 #include "core/progress.h"
 #include "data/motion_source.h"
 #include "io/motion_npy.h"
@@ -30,6 +31,8 @@ namespace {
 
 struct GenerateFlags {
     std::string text, model, out, joints, sampler = "ddim", timeline, start_pose, rig = "auto";
+    std::string path, arrive;
+    std::vector<std::string> keyframes;
     std::vector<double> seconds;
     std::vector<int> frames;
     std::vector<std::string> then, mix;
@@ -42,6 +45,51 @@ struct GenerateFlags {
     bool no_cleanup = false, raw = false;
     double pose_guidance = model::kDefaultPoseGuidance;
 };
+
+// --arrive x,z[,heading]
+compose::ArriveSpec parse_arrive(const std::string& text) {
+    std::vector<double> v;
+    size_t from = 0;
+    while (from <= text.size()) {
+        const size_t comma = std::min(text.find(',', from), text.size());
+        v.push_back(parse_double(std::string_view(text).substr(from, comma - from), Where{"", 0, "--arrive"},
+                                 -compose::kTimelineMaxCoordinate, compose::kTimelineMaxCoordinate));
+        from = comma + 1;
+    }
+    PF_EXPECT_INPUT(v.size() == 2 || v.size() == 3, (Where{"", 0, "--arrive"}),
+                    "must be x,z or x,z,heading (metres, degrees), got \"{}\"", text);
+    compose::ArriveSpec a;
+    a.x = v[0];
+    a.z = v[1];
+    if (v.size() == 3) a.heading = v[2];
+    return a;
+}
+
+// --keyframe FRAME:FILE[:SOURCE_FRAME]
+compose::KeyframeSpec read_keyframe(const std::string& text, const std::string& rig) {
+    const Where where{"", 0, "--keyframe"};
+    const size_t colon = text.find(':');
+    PF_EXPECT_INPUT(colon != std::string::npos && colon > 0, where,
+                    "must be FRAME:FILE[:SOURCE_FRAME], e.g. 40:pose.npy, got \"{}\"", text);
+    compose::KeyframeSpec key;
+    key.frame = static_cast<int>(parse_int(std::string_view(text).substr(0, colon), where, 0, 100000000));
+    std::string file  = text.substr(colon + 1);
+    int source_frame  = 0;
+    const size_t last = file.rfind(':');
+    if (last != std::string::npos && last + 1 < file.size() &&
+        file.find_first_not_of("0123456789", last + 1) == std::string::npos) {
+        source_frame =
+            static_cast<int>(parse_int(std::string_view(file).substr(last + 1), where, 0, 100000000));
+        file = file.substr(0, last);
+    }
+    const data::SourceMotion source = data::read_motion_features(file, motion::t2m_skeleton(), rig, 20.0);
+    PF_EXPECT_INPUT(source_frame >= 0 && source_frame < source.joints.n_frames,
+                    (Where{file, 0, "--keyframe"}), "frame {} is outside the file's frames [0, {}]",
+                    source_frame, source.joints.n_frames - 1);
+    const motion::JointPositions pose = motion::joint_frames(source.joints, source_frame, source_frame + 1);
+    key.joints                        = pose.xyz;
+    return key;
+}
 
 // The segments the command line gives: TEXT, then one per --then, each taking the --seconds,
 // --frames, --mix and --mix-weight that follow it (before the first --then: TEXT's). CLI11 keeps
@@ -145,6 +193,18 @@ RunFn setup_generate(CLI::App& app) {
                  "Keep the output at the origin facing +Z instead of where the --start-pose frame stands");
     app.add_option("--rig", f->rig, "Rig map for a --start-pose BVH: auto, a built-in name or a map file")
         ->capture_default_str();
+    app.add_option("--path", f->path,
+                   "Follow a path on the floor: FILE.json {\"points\": [[x, z], ...], \"times\": [s, ...]} "
+                   "(metres; times optional, one per point). The take starts at the first point facing the "
+                   "second and ends at the last; without times its length comes from the path "
+                   "(docs/control.md)");
+    app.add_option("--arrive", f->arrive,
+                   "End at a spot: x,z[,heading] (metres; heading in degrees, 0 faces +Z, 90 faces +X)");
+    app.add_option("--keyframe", f->keyframes,
+                   "Meet a pose at an output frame: FRAME:FILE[:SOURCE_FRAME], FILE a .npy of joints "
+                   "[T, 22, 3] or features [T, 263] or a .bvh (SOURCE_FRAME default 0); its root position "
+                   "and heading come from the take. Repeatable")
+        ->take_all();
     app.add_flag("--no-join-pose", f->no_join_pose,
                  "Ablation: sample each --then segment without the pose the one before ends in");
     app.add_option("--pose-guidance", f->pose_guidance,
@@ -209,6 +269,15 @@ RunFn setup_generate(CLI::App& app) {
                 "-o walk.bvh (or give --timeline FILE)");
             tl.segments = segments_from_args(app, *f);
         }
+        if (!f->path.empty()) tl.path = compose::read_path_file(f->path);
+        if (!f->arrive.empty()) tl.arrive = parse_arrive(f->arrive);
+        for (size_t i = 0; i < f->keyframes.size(); ++i)
+            tl.keyframes.push_back(read_keyframe(f->keyframes[i], f->rig));
+        compose::validate_control(tl, f->timeline);
+        PF_EXPECT_INPUT(!(tl.path || tl.arrive) || f->start_pose.empty() || f->at_origin,
+                        (Where{"", 0, "--start-pose"}),
+                        "a path places the take; continuing from --start-pose would move it off the path "
+                        "(add --at-origin to keep the take on the path)");
         // Flags given on the command line win over the file's top level.
         auto pick = [&](const char* flag, auto cli, const auto& file) {
             return app.count(flag) > 0 || !file ? cli : *file;

@@ -19,11 +19,15 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::array<std::string_view, 9> kTopKeys = {
-    "fps", "tempo", "seed", "guidance", "blend_frames", "loop", "in_place", "cleanup", "segments"};
-constexpr std::array<std::string_view, 7> kSegmentKeys = {"text",     "seconds",      "frames", "seed",
-                                                          "guidance", "blend_frames", "mix"};
-constexpr std::array<std::string_view, 2> kMixKeys     = {"text", "weight"};
+constexpr std::array<std::string_view, 12> kTopKeys     = {"fps",          "tempo", "seed",     "guidance",
+                                                           "blend_frames", "loop",  "in_place", "cleanup",
+                                                           "segments",     "path",  "arrive",   "keyframes"};
+constexpr std::array<std::string_view, 2> kPathKeys     = {"points", "times"};
+constexpr std::array<std::string_view, 3> kArriveKeys   = {"x", "z", "heading"};
+constexpr std::array<std::string_view, 2> kKeyframeKeys = {"frame", "joints"};
+constexpr std::array<std::string_view, 7> kSegmentKeys  = {"text",     "seconds",      "frames", "seed",
+                                                           "guidance", "blend_frames", "mix"};
+constexpr std::array<std::string_view, 2> kMixKeys      = {"text", "weight"};
 
 std::string join_path(const std::string& base, std::string_view key) {
     return base.empty() ? std::string(key) : base + "." + std::string(key);
@@ -109,8 +113,9 @@ std::string read_text(const json& v, const std::string& source, const std::strin
 constexpr int kMaxJsonDepth = 8;
 
 json parse_json_object(const std::string& text, const std::string& source) {
-    const json j = parse_strict_json(text, source, kMaxJsonDepth,
-                                     "a timeline has at most 4 (the object, segments, a segment, its mix)");
+    const json j = parse_strict_json(
+        text, source, kMaxJsonDepth,
+        "a timeline has at most 5 (the object, keyframes, a keyframe, its joints, a joint)");
     PF_EXPECT_INPUT(j.is_object(), (Where{source, 0, ""}),
                     "expected one JSON object with a \"segments\" array, got {}", shown(j));
     return j;
@@ -127,6 +132,86 @@ MixSpec read_mix(const json& j, const std::string& source, const std::string& pa
     if (j.contains("weight"))
         mix.weight = read_number(j["weight"], source, join_path(path, "weight"), "[0, 1]");
     return mix;
+}
+
+PathSpec read_path(const json& j, const std::string& source, const std::string& path) {
+    PF_EXPECT_INPUT(j.is_object(), (Where{source, 0, path}),
+                    "must be an object {{\"points\": [[x, z], ...], \"times\": [...]}}, got {}", shown(j));
+    check_keys(j, kPathKeys, path, source);
+    const std::string points = join_path(path, "points");
+    PF_EXPECT_INPUT(j.contains("points"), (Where{source, 0, points}),
+                    "missing: the path's points [[x, z], ...] in metres");
+    PF_EXPECT_INPUT(j["points"].is_array(), (Where{source, 0, points}),
+                    "must be an array of points [x, z], got {}", shown(j["points"]));
+    PF_EXPECT_INPUT(j["points"].size() <= static_cast<size_t>(kTimelineMaxPathPoints),
+                    (Where{source, 0, points}), "at most {} points, got {}", kTimelineMaxPathPoints,
+                    j["points"].size());
+    PathSpec spec;
+    for (size_t i = 0; i < j["points"].size(); ++i) {
+        const json& p           = j["points"][i];
+        const std::string field = fmt::format("{}[{}]", points, i);
+        PF_EXPECT_INPUT(p.is_array() && p.size() == 2 && json_fits<double>(p[0]) && json_fits<double>(p[1]),
+                        (Where{source, 0, field}), "must be a point [x, z] of two numbers (metres), got {}",
+                        shown(p));
+        spec.points.push_back({p[0].get<double>(), p[1].get<double>()});
+    }
+    if (j.contains("times")) {
+        const std::string times = join_path(path, "times");
+        PF_EXPECT_INPUT(j["times"].is_array(), (Where{source, 0, times}),
+                        "must be an array of seconds, one per point, got {}", shown(j["times"]));
+        for (size_t i = 0; i < j["times"].size(); ++i)
+            spec.times.push_back(
+                read_number(j["times"][i], source, fmt::format("{}[{}]", times, i), "seconds >= 0"));
+    }
+    return spec;
+}
+
+ArriveSpec read_arrive(const json& j, const std::string& source) {
+    PF_EXPECT_INPUT(j.is_object(), (Where{source, 0, "arrive"}),
+                    "must be an object {{\"x\": ..., \"z\": ..., \"heading\": degrees}}, got {}", shown(j));
+    check_keys(j, kArriveKeys, "arrive", source);
+    ArriveSpec a;
+    for (const char* key : {"x", "z"})
+        PF_EXPECT_INPUT(j.contains(key), (Where{source, 0, join_path("arrive", key)}),
+                        "missing: where the take ends, metres");
+    a.x = read_number(j["x"], source, "arrive.x", "metres");
+    a.z = read_number(j["z"], source, "arrive.z", "metres");
+    if (j.contains("heading")) a.heading = read_number(j["heading"], source, "arrive.heading", "degrees");
+    return a;
+}
+
+std::vector<KeyframeSpec> read_keyframes(const json& j, const std::string& source) {
+    PF_EXPECT_INPUT(j.is_array(), (Where{source, 0, "keyframes"}),
+                    "must be an array of {{\"frame\": N, \"joints\": [[x, y, z] x 22]}}, got {}", shown(j));
+    PF_EXPECT_INPUT(j.size() <= static_cast<size_t>(kTimelineMaxKeyframes), (Where{source, 0, "keyframes"}),
+                    "at most {} keyframes, got {}", kTimelineMaxKeyframes, j.size());
+    std::vector<KeyframeSpec> out;
+    for (size_t i = 0; i < j.size(); ++i) {
+        const std::string path = fmt::format("keyframes[{}]", i);
+        const json& k          = j[i];
+        PF_EXPECT_INPUT(k.is_object(), (Where{source, 0, path}),
+                        "must be an object {{\"frame\": N, \"joints\": [[x, y, z] x 22]}}, got {}", shown(k));
+        check_keys(k, kKeyframeKeys, path, source);
+        for (const char* key : {"frame", "joints"})
+            PF_EXPECT_INPUT(k.contains(key), (Where{source, 0, join_path(path, key)}), "missing");
+        KeyframeSpec spec;
+        spec.frame = read_int(k["frame"], source, join_path(path, "frame"), "[0, the take's last frame]");
+        const json& joints  = k["joints"];
+        const std::string f = join_path(path, "joints");
+        PF_EXPECT_INPUT(joints.is_array() && joints.size() == kKeyPoseJoints, (Where{source, 0, f}),
+                        "must be {} joints [x, y, z] (metres, Y up, the SMPL-22 order), got {}",
+                        kKeyPoseJoints, shown(joints));
+        for (size_t n = 0; n < joints.size(); ++n) {
+            const json& p = joints[n];
+            PF_EXPECT_INPUT(p.is_array() && p.size() == 3 && json_fits<double>(p[0]) &&
+                                json_fits<double>(p[1]) && json_fits<double>(p[2]),
+                            (Where{source, 0, fmt::format("{}[{}]", f, n)}), "must be [x, y, z], got {}",
+                            shown(p));
+            for (int c = 0; c < 3; ++c) spec.joints.push_back(p[c].get<double>());
+        }
+        out.push_back(std::move(spec));
+    }
+    return out;
 }
 
 TimelineSegment read_segment(const json& j, size_t index, const std::string& source) {
@@ -199,6 +284,44 @@ void check_seed(const std::optional<uint64_t>& seed, const std::string& source, 
                         *seed);
 }
 
+void validate_path(const PathSpec& p, const std::string& source, const std::string& base) {
+    const std::string points = join_path(base, "points");
+    PF_EXPECT_INPUT(p.points.size() >= 2 && p.points.size() <= static_cast<size_t>(kTimelineMaxPathPoints),
+                    (Where{source, 0, points}), "a path has 2 to {} points [x, z], got {}",
+                    kTimelineMaxPathPoints, p.points.size());
+    for (size_t i = 0; i < p.points.size(); ++i) {
+        const std::string field = fmt::format("{}[{}]", points, i);
+        for (double v : p.points[i])
+            PF_EXPECT_INPUT(in_range(v, -kTimelineMaxCoordinate, kTimelineMaxCoordinate),
+                            (Where{source, 0, field}), "must be within 10000 m of the origin, got {}", v);
+        if (i > 0)
+            PF_EXPECT_INPUT(
+                std::hypot(p.points[i][0] - p.points[i - 1][0], p.points[i][1] - p.points[i - 1][1]) > 1e-3,
+                (Where{source, 0, field}), "is where {}[{}] is; consecutive points must differ", points,
+                i - 1);
+    }
+    if (p.times.empty()) return;
+    const std::string times = join_path(base, "times");
+    PF_EXPECT_INPUT(p.times.size() == p.points.size(), (Where{source, 0, times}),
+                    "needs one time per point: {} points, {} times", p.points.size(), p.times.size());
+    PF_EXPECT_INPUT(p.times[0] == 0, (Where{source, 0, times + "[0]"}),
+                    "must be 0: the take starts at the first point, got {}", p.times[0]);
+    for (size_t i = 1; i < p.times.size(); ++i)
+        PF_EXPECT_INPUT(
+            p.times[i] > p.times[i - 1] && p.times[i] <= kTimelineMaxSeconds * kTimelineMaxSegments,
+            (Where{source, 0, fmt::format("{}[{}]", times, i)}),
+            "must be later than the time before it ({} s) and at most {} s, got {}", p.times[i - 1],
+            kTimelineMaxSeconds * kTimelineMaxSegments, p.times[i]);
+}
+
+nlohmann::ordered_json path_to_json(const PathSpec& p) {
+    nlohmann::ordered_json j;
+    j["points"] = nlohmann::ordered_json::array();
+    for (const auto& q : p.points) j["points"].push_back({q[0], q[1]});
+    if (!p.times.empty()) j["times"] = p.times;
+    return j;
+}
+
 nlohmann::ordered_json segment_to_json(const TimelineSegment& s) {
     nlohmann::ordered_json j;
     j["text"] = s.text;
@@ -215,6 +338,40 @@ nlohmann::ordered_json segment_to_json(const TimelineSegment& s) {
 }
 
 }  // namespace
+
+void validate_control(const Timeline& t, const std::string& source) {
+    if (t.path) validate_path(*t.path, source, "path");
+    PF_EXPECT_INPUT(!t.path || !t.loop, (Where{source, 0, "path"}),
+                    "a loop stays where it is; a path and a loop cannot be combined");
+    PF_EXPECT_INPUT(!t.arrive || !t.loop, (Where{source, 0, "arrive"}),
+                    "a loop stays where it is; arrive and loop cannot be combined");
+    PF_EXPECT_INPUT(!t.arrive || !t.path, (Where{source, 0, "arrive"}),
+                    "the path's last point is where the take arrives; give a path or arrive, not both");
+    if (t.arrive) {
+        PF_EXPECT_INPUT(in_range(t.arrive->x, -kTimelineMaxCoordinate, kTimelineMaxCoordinate) &&
+                            in_range(t.arrive->z, -kTimelineMaxCoordinate, kTimelineMaxCoordinate),
+                        (Where{source, 0, "arrive"}), "x and z must be within 10000 m of the origin");
+        if (t.arrive->heading)
+            PF_EXPECT_INPUT(in_range(*t.arrive->heading, -360, 360), (Where{source, 0, "arrive.heading"}),
+                            "must be degrees in [-360, 360], got {}", *t.arrive->heading);
+    }
+    PF_EXPECT_INPUT(t.keyframes.empty() || !t.loop, (Where{source, 0, "keyframes"}),
+                    "a loop's last frame flows into its first; keyframes and a loop cannot be combined");
+    PF_EXPECT_INPUT(t.keyframes.size() <= static_cast<size_t>(kTimelineMaxKeyframes),
+                    (Where{source, 0, "keyframes"}), "at most {} keyframes, got {}", kTimelineMaxKeyframes,
+                    t.keyframes.size());
+    for (size_t i = 0; i < t.keyframes.size(); ++i) {
+        const std::string path = fmt::format("keyframes[{}]", i);
+        PF_EXPECT_INPUT(t.keyframes[i].frame >= 0, (Where{source, 0, path + ".frame"}),
+                        "must be >= 0, got {}", t.keyframes[i].frame);
+        PF_EXPECT_INPUT(t.keyframes[i].joints.size() == 3 * kKeyPoseJoints,
+                        (Where{source, 0, path + ".joints"}), "must be {} joints [x, y, z]", kKeyPoseJoints);
+        for (double v : t.keyframes[i].joints)
+            PF_EXPECT_INPUT(in_range(v, -kTimelineMaxCoordinate, kTimelineMaxCoordinate),
+                            (Where{source, 0, path + ".joints"}), "must be finite and within 10000 m, got {}",
+                            v);
+    }
+}
 
 void validate_timeline(const Timeline& t, const std::string& source) {
     if (t.fps)
@@ -235,6 +392,7 @@ void validate_timeline(const Timeline& t, const std::string& source) {
                     t.segments.size());
     PF_EXPECT_INPUT(!t.in_place || t.loop, (Where{source, 0, "in_place"}),
                     "only with \"loop\": true; set \"loop\": true or remove \"in_place\"");
+    validate_control(t, source);
     for (size_t i = 0; i < t.segments.size(); ++i) {
         const TimelineSegment& s = t.segments[i];
         const std::string path   = segment_path(i);
@@ -278,6 +436,9 @@ Timeline parse_timeline_json(const std::string& text, const std::string& source)
     if (j.contains("loop")) t.loop = read_bool(j["loop"], source, "loop");
     if (j.contains("in_place")) t.in_place = read_bool(j["in_place"], source, "in_place");
     if (j.contains("cleanup")) t.cleanup = read_bool(j["cleanup"], source, "cleanup");
+    if (j.contains("path")) t.path = read_path(j["path"], source, "path");
+    if (j.contains("arrive")) t.arrive = read_arrive(j["arrive"], source);
+    if (j.contains("keyframes")) t.keyframes = read_keyframes(j["keyframes"], source);
     PF_EXPECT_INPUT(j.contains("segments"), (Where{source, 0, "segments"}),
                     "missing: an array of segments {{\"text\": ..., \"seconds\" or \"frames\": ...}}");
     const json& segments = j["segments"];
@@ -289,6 +450,27 @@ Timeline parse_timeline_json(const std::string& text, const std::string& source)
     for (size_t i = 0; i < segments.size(); ++i) t.segments.push_back(read_segment(segments[i], i, source));
     validate_timeline(t, source);
     return t;
+}
+
+PathSpec parse_path_json(const std::string& text, const std::string& source) {
+    const json j =
+        parse_strict_json(text, source, kMaxJsonDepth, "a path has at most 3 (the object, points, a point)");
+    PathSpec p = read_path(j, source, "");
+    validate_path(p, source, "");
+    return p;
+}
+
+PathSpec read_path_file(const std::filesystem::path& path) {
+    std::error_code ec;
+    PF_EXPECT_INPUT(!std::filesystem::is_directory(path, ec), (Where{path.string(), 0, ""}),
+                    "is a folder; expected a path JSON file {{\"points\": [[x, z], ...]}}");
+    std::string text;
+    try {
+        text = read_file(path);
+    } catch (const Error& e) {
+        PF_FAIL_INPUT((Where{path.string(), 0, ""}), "cannot read the path file: {}", e.message());
+    }
+    return parse_path_json(text, path.string());
 }
 
 Timeline read_timeline_file(const std::filesystem::path& path) {
@@ -316,6 +498,20 @@ std::string timeline_to_json(const Timeline& timeline) {
     if (timeline.loop) j["loop"] = true;
     if (timeline.in_place) j["in_place"] = true;
     if (!timeline.cleanup) j["cleanup"] = false;
+    if (timeline.path) j["path"] = path_to_json(*timeline.path);
+    if (timeline.arrive) {
+        j["arrive"]["x"] = timeline.arrive->x;
+        j["arrive"]["z"] = timeline.arrive->z;
+        if (timeline.arrive->heading) j["arrive"]["heading"] = *timeline.arrive->heading;
+    }
+    for (const KeyframeSpec& k : timeline.keyframes) {
+        nlohmann::ordered_json key;
+        key["frame"]  = k.frame;
+        key["joints"] = nlohmann::ordered_json::array();
+        for (size_t n = 0; n + 2 < k.joints.size(); n += 3)
+            key["joints"].push_back({k.joints[n], k.joints[n + 1], k.joints[n + 2]});
+        j["keyframes"].push_back(std::move(key));
+    }
     j["segments"] = nlohmann::ordered_json::array();
     for (const TimelineSegment& s : timeline.segments) j["segments"].push_back(segment_to_json(s));
     // nlohmann writes doubles in the shortest form that reads back to the same value.

@@ -3,6 +3,7 @@
 // A timeline: the prompts of one `generate --timeline` run, in order, each with its length and
 // optional per-segment sampling settings, and the JSON file that holds it (docs/formats.md,
 // "Timeline files"). Plain data, torch-free; the pipeline in model/ turns it into motion.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -33,6 +34,37 @@ struct MixSpec {
     bool operator==(const MixSpec&) const = default;
 };
 
+// A path on the floor for the take to follow (docs/control.md): points [x, z] in metres, and
+// optionally the time (seconds from the take's start) at which the figure is at each point.
+inline constexpr int kTimelineMaxPathPoints    = 10000;
+inline constexpr double kTimelineMaxCoordinate = 10000;  // metres from the origin
+inline constexpr int kTimelineMaxKeyframes     = 64;
+inline constexpr int kKeyPoseJoints            = 22;
+
+struct PathSpec {
+    std::vector<std::array<double, 2>> points;  // [2, 10000] points
+    std::vector<double> times;                  // empty, or one per point: 0, then increasing
+
+    bool operator==(const PathSpec&) const = default;
+};
+
+// Where the take ends: the root over (x, z), facing `heading` (degrees about Y, 0 faces +Z and 90
+// faces +X) if given.
+struct ArriveSpec {
+    double x = 0, z = 0;
+    std::optional<double> heading;
+
+    bool operator==(const ArriveSpec&) const = default;
+};
+
+// A full-body pose met at an output frame; its root position and heading come from the take.
+struct KeyframeSpec {
+    int frame = 0;
+    std::vector<double> joints;  // [22 * 3] metres, Y up
+
+    bool operator==(const KeyframeSpec&) const = default;
+};
+
 struct TimelineSegment {
     std::string text;  // non-empty after trimming; kept as written
     // The length: exactly one of the two is set (> 0); the other stays 0.
@@ -57,6 +89,9 @@ struct Timeline {
     bool loop     = false;                  // only with exactly one segment
     bool in_place = false;                  // only with loop
     bool cleanup  = true;                   // false: no clean-up stage (rig/motion_cleanup.h)
+    std::optional<PathSpec> path;           // not with loop or arrive
+    std::optional<ArriveSpec> arrive;       // not with loop
+    std::vector<KeyframeSpec> keyframes;    // at most 64
 
     bool operator==(const Timeline&) const = default;
 };
@@ -66,6 +101,11 @@ struct Timeline {
 // Where{source, 0, "segments[1].seconds"}-style field paths and a message saying what is wrong and
 // what is allowed.
 Timeline parse_timeline_json(const std::string& text, const std::string& source);
+// A path file (`generate --path FILE.json`): {"points": [[x, z], ...], "times": [...]}, as strict as
+// a timeline; errors name `source` and the field ("points[3]").
+PathSpec parse_path_json(const std::string& text, const std::string& source);
+PathSpec read_path_file(const std::filesystem::path& path);
+
 // BadInput naming the path if it cannot be read or is a folder.
 Timeline read_timeline_file(const std::filesystem::path& path);
 // Canonical: fixed key order, unset optionals and false flags left out, numbers written so that
@@ -77,6 +117,10 @@ std::string timeline_to_json(const Timeline& timeline);
 // flags); BadInput with the same field paths, under `source`. A length field that is 0 counts as
 // unset.
 void validate_timeline(const Timeline& timeline, const std::string& source = "");
+
+// The part of validate_timeline that checks the path, arrival and keyframes and how they combine
+// with a loop (for a timeline whose segments come from CLI flags).
+void validate_control(const Timeline& timeline, const std::string& source = "");
 
 // A segment's length in frames at `fps`: frames, or max(1, lround(seconds * fps)). BadInput for
 // an fps that is not finite and > 0, or a length that does not fit an int.

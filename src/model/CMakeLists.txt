@@ -8,7 +8,8 @@ pf_set_warnings(pf_model_file)
 # generate_settings, generation_output and motion_continuation (the serve helper's, torch-free)
 # sit here beside the pipeline they use.
 add_library(pf_generate STATIC infer_backend.cpp text_to_motion.cpp
-                               generate_settings.cpp generation_output.cpp motion_continuation.cpp sample_motion.cpp)
+                               generate_settings.cpp generation_output.cpp motion_continuation.cpp motion_control.cpp
+                               sample_motion.cpp)
 target_link_libraries(pf_generate PUBLIC pf_model_file pf_compose pf_infer pf_io pf_motion pf_rig)
 pf_set_warnings(pf_generate)
 

@@ -37,6 +37,9 @@ GenerateRequest request_from_timeline(const compose::Timeline& tl, const Generat
     q.eta           = s.eta;
     q.period        = s.period;
     q.threads       = s.threads;
+    q.path          = tl.path;
+    q.arrive        = tl.arrive;
+    q.keyframes     = tl.keyframes;
     return q;
 }
 

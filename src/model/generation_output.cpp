@@ -68,6 +68,26 @@ json generated_provenance_json(const GeneratedMotion& m, const GenerateRequest& 
                        {"start_frame", src.start_frame},
                        {"timeline", src.timeline}};
     if (q.loop) request["loop_cycles"] = m.loop_cycles;
+    if (q.path) {
+        json points = json::array();
+        for (const auto& p : q.path->points) points.push_back({p[0], p[1]});
+        request["path"] = {{"points", points}};
+        if (!q.path->times.empty()) request["path"]["times"] = q.path->times;
+    }
+    if (q.arrive) {
+        request["arrive"] = {{"x", q.arrive->x}, {"z", q.arrive->z}};
+        if (q.arrive->heading) request["arrive"]["heading"] = *q.arrive->heading;
+    }
+    if (!q.keyframes.empty()) {
+        json key_frames = json::array();
+        for (const auto& k : q.keyframes) key_frames.push_back(k.frame);
+        request["keyframes"] = key_frames;
+    }
+    if (m.path)
+        request["path_following"] = {{"length_m", m.path->length_m},
+                                     {"own_travel_m", m.path->own_travel_m},
+                                     {"tempo", m.path->tempo},
+                                     {"passes", m.path->passes}};
     // Only when on, so that --no-cleanup writes what earlier builds wrote.
     if (!m.contacts.empty()) request["cleanup"] = true;
     return {{"request", request},

@@ -16,6 +16,7 @@
 #include "core/sha256.h"
 #include "io/bundle_file.h"
 #include "model/infer_backend.h"
+#include "model/motion_control.h"
 #include "model/text_to_motion_impl.h"
 #include "motion/hml_recover.h"
 #include "motion/hml_skeleton.h"
@@ -131,6 +132,12 @@ void validate_request(const GenerateRequest& q, int feature_dim) {
     PF_EXPECT_INPUT(!q.loop || q.segments.size() == 1, (Where{"", 0, "--loop"}),
                     "a loop is one prompt; --then and --loop cannot be combined");
     PF_EXPECT_INPUT(!q.in_place || q.loop, (Where{"", 0, "--in-place"}), "only with --loop");
+    PF_EXPECT_INPUT(
+        !q.loop || (!q.path && !q.arrive && q.keyframes.empty()), (Where{"", 0, "--loop"}),
+        "a loop stays where it is and flows from its last frame into its first; a path, an arrival "
+        "or keyframes and a loop cannot be combined");
+    PF_EXPECT_INPUT(!q.path || !q.arrive, (Where{"", 0, "--arrive"}),
+                    "the path's last point is where the take arrives; give a path or arrive, not both");
     PF_EXPECT_INPUT(q.start_pose.empty() || static_cast<int>(q.start_pose.size()) == feature_dim,
                     (Where{"", 0, "--start-pose"}), "a start pose has {} values, the model expects {}",
                     q.start_pose.size(), feature_dim);
@@ -503,25 +510,38 @@ RecoveredMotion GeneratePipeline::recover(motion::FeatureFrames f, int n_total) 
 
 }  // namespace
 
+namespace {
+
+// Stages 1-5 (plan -> sample -> signal -> decode -> recover): the take before control and clean-up.
+RawTake run_take(const TextToMotion& model, const GenerationBackend& backend, const GenerateRequest& q) {
+    const GeneratePipeline pipeline(model, backend, q);
+    TimelinePlan plan = pipeline.plan();
+    RawTake take;
+    GeneratedMotion& out                    = take.motion;
+    const std::vector<std::vector<float>> X = pipeline.sample(plan, out.n_denoiser_calls);
+    const LatticeSignal signal              = pipeline.signal(plan, X);
+    RecoveredMotion motion                  = pipeline.recover(pipeline.decode(signal), plan.n_total);
+    out.fps                                 = q.fps;
+    out.segments                            = std::move(plan.segments);
+    out.loop_cycles                         = plan.loop_cycles;
+    out.features                            = std::move(motion.features);
+    out.joints                              = std::move(motion.joints);
+    out.loop_next                           = std::move(motion.loop_next);
+    take.next_features                      = std::move(motion.next_features);
+    return take;
+}
+
+}  // namespace
+
 GeneratedMotion TextToMotion::generate(const GenerateRequest& q) const {
     validate_request(q, feature_dim());
     const GenerationBackend& backend = *impl_->backend;
     backend.set_threads(q.threads > 0 ? q.threads : runtime_threads());
-    const GeneratePipeline pipeline(*this, backend, q);
-
-    TimelinePlan plan = pipeline.plan();
-    GeneratedMotion out;
-    const std::vector<std::vector<float>> X = pipeline.sample(plan, out.n_denoiser_calls);
-    const LatticeSignal signal              = pipeline.signal(plan, X);
-    RecoveredMotion motion                  = pipeline.recover(pipeline.decode(signal), plan.n_total);
-
-    out.fps         = q.fps;
-    out.segments    = std::move(plan.segments);
-    out.loop_cycles = plan.loop_cycles;
-    out.features    = std::move(motion.features);
-    out.joints      = std::move(motion.joints);
-    out.loop_next   = std::move(motion.loop_next);
-    if (q.cleanup) clean_generated_motion(out, q, &motion.next_features);
+    auto run            = [&](const GenerateRequest& r) { return run_take(*this, backend, r); };
+    RawTake take        = q.path || q.arrive ? take_along_path(q, run) : run(q);  // stages 1-5, then the path
+    GeneratedMotion out = std::move(take.motion);
+    if (q.cleanup) clean_generated_motion(out, q, &take.next_features);  // stage 6
+    meet_key_poses(out, q);                                              // stage 7
     return out;
 }
 
@@ -545,7 +565,9 @@ void clean_generated_motion(GeneratedMotion& m, const GenerateRequest& q,
         c           = rig::clean_loop(raw, f, m.fps, q.in_place);
         m.loop_next = std::move(c.loop_next);
     } else {
-        c = rig::clean_motion(m.joints, m.features, m.fps);
+        rig::CleanupOptions options;
+        if (!q.keyframes.empty()) options.rest = rig::rest_of_key_pose(key_poses_of(q).front());
+        c = rig::clean_motion(m.joints, m.features, m.fps, options);
     }
     m.joints   = std::move(c.joints);
     m.contacts = std::move(c.contacts.on);

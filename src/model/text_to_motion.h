@@ -4,11 +4,13 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "compose/time_grid.h"
+#include "compose/timeline.h"
 #include "model/model_file.h"
 #include "motion/feature_frames.h"
 #include "motion/joint_positions.h"
@@ -102,6 +104,11 @@ struct GenerateRequest {
     // The clean-up stage (rig/motion_cleanup.h): one rigid skeleton, foot contacts, feet pinned
     // while they touch. Off: the joints as the features recover them (the bytes of earlier builds).
     bool cleanup = true;
+    // Control (model/motion_control.h, docs/control.md): a path on the floor to follow, or a spot to
+    // arrive at, and full-body poses to meet at output frames.
+    std::optional<compose::PathSpec> path;
+    std::optional<compose::ArriveSpec> arrive;
+    std::vector<compose::KeyframeSpec> keyframes;
     std::function<void(int done, int total)> on_step;
 
     static GenerateRequest single(std::string text, int n_frames, uint64_t seed = 0);
@@ -117,6 +124,14 @@ struct GeneratedSegment {
     compose::TimeGrid grid;              // what was used, in model frames
 };
 
+// What following a path did (model/motion_control.h).
+struct PathReport {
+    double length_m     = 0;  // the followed curve's length
+    double own_travel_m = 0;  // the take's own travel before it was laid along the path
+    double tempo        = 0;  // the tempo the take was generated at
+    int passes          = 0;  // pipeline runs it took to fit the length
+};
+
 struct GeneratedMotion {
     motion::FeatureFrames features;  // [T, D] raw, increments per output frame
     motion::JointPositions joints;   // [T, 22, 3] metres, Y up; cleaned unless the request said not
@@ -130,6 +145,7 @@ struct GeneratedMotion {
     int loop_cycles = 0;
     motion::JointPositions loop_next;
     int n_denoiser_calls = 0;
+    std::optional<PathReport> path;
 };
 
 // The clean-up stage on motion the pipeline made (generate calls it unless request.cleanup is off;

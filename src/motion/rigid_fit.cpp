@@ -51,19 +51,27 @@ std::vector<double> mean_bone_lengths(const JointPositions& joints, const HmlSke
 
 }  // namespace
 
-RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& sk) {
+namespace {
+
+RigidFit fit_with_rest(const JointPositions& joints, const HmlSkeleton& sk, const std::vector<Vec3>* given) {
     const int J = sk.n_joints(), T = joints.n_frames;
     PF_EXPECT_INPUT(joints.n_joints == J, (Where{"", 0, "joints"}), "the {} skeleton has {} joints, got {}",
                     sk.name, J, joints.n_joints);
     PF_EXPECT_INPUT(T >= 1, (Where{"", 0, "joints"}), "no frames");
-    const auto children              = children_of(sk);
-    const std::vector<double> length = mean_bone_lengths(joints, sk);
+    PF_CHECK(!given || static_cast<int>(given->size()) == J, "{} rest offsets for {} joints", given->size(),
+             J);
+    const auto children = children_of(sk);
 
     RigidFit fit;
     fit.n_frames = T;
     fit.n_joints = J;
     fit.rest.assign(J, Vec3{});
-    for (int j = 1; j < J; ++j) fit.rest[j] = sk.raw_offsets[j] * length[j];
+    if (given) {
+        fit.rest = *given;
+    } else {
+        const std::vector<double> length = mean_bone_lengths(joints, sk);
+        for (int j = 1; j < J; ++j) fit.rest[j] = sk.raw_offsets[j] * length[j];
+    }
 
     std::vector<MultiChild> multi(J);
     for (int j = 0; j < J; ++j) {
@@ -75,6 +83,7 @@ RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& sk)
         for (int c : children[j])
             if (c != m.primary) (m.left < 0 ? m.left : m.right) = c;
         multi[j] = m;
+        if (given) continue;
         // Rest offsets from frame 0, expressed in the frame-0 rotation of the T-pose fit.
         Mat3 f_rest = frame_of(fit.rest[m.primary], fit.rest[m.left] - fit.rest[m.right]);
         auto d      = [&](int c) { return joints.at(0, c) - joints.at(0, j); };
@@ -108,6 +117,17 @@ RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& sk)
         }
     }
     return fit;
+}
+
+}  // namespace
+
+RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& sk) {
+    return fit_with_rest(joints, sk, nullptr);
+}
+
+RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& sk,
+                            const std::vector<Vec3>& rest) {
+    return fit_with_rest(joints, sk, &rest);
 }
 
 std::vector<Quat> local_rotations(const RigidFit& fit, const HmlSkeleton& sk) {

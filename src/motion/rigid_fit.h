@@ -31,6 +31,10 @@ struct RigidFit {
 // Positions of a rigid skeleton (forward_kinematics of a fit, every imported clip) are reproduced to
 // rounding. Throws BadInput for a zero-length or non-finite bone.
 RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& skeleton);
+// The same rotations for a skeleton whose bones are given ([J] offsets as RigidFit::rest): the
+// positions are reproduced where `joints` has those bones (a key pose on the take's skeleton).
+RigidFit fit_rigid_skeleton(const JointPositions& joints, const HmlSkeleton& skeleton,
+                            const std::vector<Vec3>& rest);
 
 // Each joint's rotation relative to its parent's (the root's: its global one), [T, J]: what a BVH
 // stores, and what smoothing and seam closing work on.

@@ -61,9 +61,15 @@ JointPositions close_seam_positions(const JointPositions& raw, bool in_place) {
 // (`passes` of a [1, 2, 1] / 4 filter, the first and last frames kept): the recovered joints carry
 // per-frame noise of their own, which a rigid chain adds up towards the hands (a walk's wrist jerk
 // 0.019 recovered, 0.025 fitted) and which legs reaching for pinned feet turn into a trembling knee.
-motion::RigidFit smooth_rigid(const JointPositions& raw, int passes) {
+motion::RigidFit fit_on(const JointPositions& joints, const std::vector<Vec3>& rest) {
+    const auto& sk = motion::t2m_skeleton();
+    return rest.empty() ? motion::fit_rigid_skeleton(joints, sk)
+                        : motion::fit_rigid_skeleton(joints, sk, rest);
+}
+
+motion::RigidFit smooth_rigid(const JointPositions& raw, int passes, const std::vector<Vec3>& rest) {
     const auto& sk       = motion::t2m_skeleton();
-    motion::RigidFit fit = motion::fit_rigid_skeleton(raw, sk);
+    motion::RigidFit fit = fit_on(raw, rest);
     const int T = fit.n_frames, J = fit.n_joints;
     if (passes <= 0 || T < 3) return fit;
     std::vector<Quat> local = motion::local_rotations(fit, sk);
@@ -103,8 +109,9 @@ CleanedMotion clean_motion(const JointPositions& raw, const motion::FeatureFrame
     CleanedMotion out;
     out.contacts = clean_contacts(features, fps, o.contacts);
     if (raw.n_frames == 0) return out;
-    const JointPositions rigid = motion::forward_kinematics(smooth_rigid(raw, o.smoothing_passes), sk);
-    const LockedFeet locked    = lock_feet(rigid, out.contacts, fps, o.locking, &raw);
+    const JointPositions rigid =
+        motion::forward_kinematics(smooth_rigid(raw, o.smoothing_passes, o.rest), sk);
+    const LockedFeet locked = lock_feet(rigid, out.contacts, fps, o.locking, &raw);
     if (!motion::has_rigid_fit(locked.joints, sk)) {
         // Degenerate legs (an untrained model's folded bones): the rigid motion, nothing pinned.
         out.joints = rigid;
@@ -113,7 +120,7 @@ CleanedMotion clean_motion(const JointPositions& raw, const motion::FeatureFrame
     }
     // The locked joints are rigid already; the fit turns them into the rotations the BVH holds and
     // its forward kinematics is what every other output writes.
-    out.joints   = motion::rigid_joints(locked.joints, sk);
+    out.joints   = motion::forward_kinematics(fit_on(locked.joints, o.rest), sk);
     out.contacts = locked.contacts;
     return out;
 }
@@ -124,7 +131,7 @@ CleanedMotion clean_loop(const JointPositions& raw, const motion::FeatureFrames&
              raw.n_frames, features.n_frames);
     const auto& sk = motion::t2m_skeleton();
     const int T = raw.n_frames - 1, J = raw.n_joints;
-    motion::RigidFit fit = smooth_rigid(raw, o.smoothing_passes);
+    motion::RigidFit fit = smooth_rigid(raw, o.smoothing_passes, o.rest);
     close_seam(fit, in_place);
     const JointPositions closed     = motion::forward_kinematics(fit, sk);
     const JointPositions closed_raw = close_seam_positions(raw, in_place);
@@ -154,7 +161,7 @@ CleanedMotion clean_loop(const JointPositions& raw, const motion::FeatureFrames&
     JointPositions with_next = motion::joint_frames(locked.joints, side * T, side * T + T + 1);
     const bool pinned        = motion::has_rigid_fit(with_next, sk);
     // Degenerate legs (an untrained model's folded bones): the closed rigid loop, nothing pinned.
-    with_next = pinned ? motion::rigid_joints(with_next, sk) : closed;
+    with_next = pinned ? motion::forward_kinematics(fit_on(with_next, o.rest), sk) : closed;
     CleanedMotion out;
     out.joints    = motion::joint_frames(with_next, 0, T);
     out.loop_next = motion::joint_frames(with_next, T, T + 1);

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <vector>
+
 #include "motion/feature_frames.h"
 #include "motion/joint_positions.h"
 #include "rig/foot_contacts.h"
@@ -18,6 +20,9 @@ struct CleanupOptions {
     // the feet are pinned (docs/cleanup.md: the recovered joints' per-frame noise, which the rigid
     // chain adds up and the leg IK amplifies; FlowMDM's jerk at joins measured with 0, 1, 2).
     int smoothing_passes = 2;
+    // The skeleton's bones (motion::RigidFit::rest); empty: the motion's own mean bone lengths. A
+    // take with key poses gets the first key's, so that the key is met exactly (rig/keyframe_warp.h).
+    std::vector<motion::Vec3> rest;
 };
 
 struct CleanedMotion {

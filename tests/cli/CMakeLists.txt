@@ -8,6 +8,8 @@ target_sources(test_cli PRIVATE cli_metrics_test.cpp)
 target_sources(test_cli PRIVATE cli_front_end_test.cpp)
 # The clean-up stage with the bundled model and its --no-cleanup reference (issue 29).
 target_sources(test_cli PRIVATE cleanup_test.cpp)
+# Paths, arrival and key poses through generate (issue 33).
+target_sources(test_cli PRIVATE control_test.cpp)
 target_compile_definitions(test_cli PRIVATE PF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_cli PRIVATE PF_PHASEFUSION_EXE="$<TARGET_FILE:phasefusion>")
 target_link_libraries(test_cli PRIVATE pf_io)

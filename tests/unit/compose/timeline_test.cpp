@@ -487,5 +487,62 @@ TEST(Timeline, SegmentSeedPrefersTheSegmentThenTheTimelineThenTheFallback) {
     EXPECT_EQ(segment_seed(t, 2, 99), 101u);
 }
 
+TEST(Timeline, PathArriveAndKeyframesReadToTheirValuesAndRoundTrip) {
+    std::string joints = "[";
+    for (int j = 0; j < 22; ++j)
+        joints += std::string(j ? "," : "") + "[0.5, " + std::to_string(j * 0.1) + ", -1]";
+    joints += "]";
+    const Timeline t = parse_timeline_json(
+        one_segment(
+            R"("text": "a person walks", "seconds": 2)",
+            R"("path": {"points": [[0, 0], [0, 4], [4, 4.5]], "times": [0, 3, 7.5]}, "keyframes": [{"frame": 12, "joints": )" +
+                joints + "}]"),
+        kSource);
+    ASSERT_TRUE(t.path);
+    ASSERT_EQ(t.path->points.size(), 3u);
+    EXPECT_EQ(t.path->points[2][0], 4);
+    EXPECT_EQ(t.path->points[2][1], 4.5);
+    EXPECT_EQ(t.path->times, (std::vector<double>{0, 3, 7.5}));
+    ASSERT_EQ(t.keyframes.size(), 1u);
+    EXPECT_EQ(t.keyframes[0].frame, 12);
+    ASSERT_EQ(t.keyframes[0].joints.size(), 66u);
+    EXPECT_DOUBLE_EQ(t.keyframes[0].joints[3 * 21 + 1], 21 * 0.1);
+    EXPECT_EQ(parse_timeline_json(timeline_to_json(t), kSource), t);
+
+    const Timeline a = parse_timeline_json(one_segment(R"("text": "a person walks", "seconds": 2)",
+                                                       R"("arrive": {"x": 3, "z": -2, "heading": 90})"),
+                                           kSource);
+    ASSERT_TRUE(a.arrive);
+    EXPECT_EQ(a.arrive->x, 3);
+    EXPECT_EQ(a.arrive->z, -2);
+    EXPECT_EQ(a.arrive->heading, 90);
+    EXPECT_EQ(parse_timeline_json(timeline_to_json(a), kSource), a);
+}
+
+TEST(Timeline, RefusesBadPathsArrivalsAndKeyframesByField) {
+    const std::string seg = R"("text": "a person walks", "seconds": 2)";
+    expect_refused(one_segment(seg, R"("path": {"points": [[0, 0]]})"), "path.points", "2 to 10000 points");
+    expect_refused(one_segment(seg, R"("path": {"points": [[0, 0], [1]]})"), "path.points[1]", "[x, z]");
+    expect_refused(one_segment(seg, R"("path": {"points": [[0, 0], [1, 0], [1, 0]]})"), "path.points[2]",
+                   "must differ");
+    expect_refused(one_segment(seg, R"("path": {"points": [[0, 0], [1, 0]], "times": [1, 2]})"),
+                   "path.times[0]", "must be 0");
+    expect_refused(one_segment(seg, R"("path": {"points": [[0, 0], [1, 0], [2, 0]], "times": [0, 2, 2]})"),
+                   "path.times[2]", "later than");
+    expect_refused(one_segment(seg, R"("path": {"points": [[0, 0], [1, 0]], "times": [0]})"), "path.times",
+                   "one time per point");
+    expect_refused(one_segment(seg, R"("path": {"points": [[0, 0], [1, 0]], "speed": 1})"), "path.speed",
+                   "unknown key");
+    expect_refused(one_segment(seg, R"("path": {"points": [[0, 0], [1, 0]]}, "loop": true)"), "path",
+                   "cannot be combined");
+    expect_refused(one_segment(seg, R"("path": {"points": [[0, 0], [1, 0]]}, "arrive": {"x": 1, "z": 2})"),
+                   "arrive", "not both");
+    expect_refused(one_segment(seg, R"("arrive": {"x": 1})"), "arrive.z", "missing");
+    expect_refused(one_segment(seg, R"("keyframes": [{"frame": 3, "joints": [[0, 0, 0]]}])"),
+                   "keyframes[0].joints", "22 joints");
+    expect_refused(one_segment(seg, R"("keyframes": [{"frame": 1.5, "joints": []}])"), "keyframes[0].frame",
+                   "integer");
+}
+
 }  // namespace
 }  // namespace phasefusion::compose
