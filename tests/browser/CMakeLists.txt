@@ -28,3 +28,18 @@ if(NOT PF_SANITIZE AND PROJECT_BINARY_DIR STREQUAL "${PROJECT_SOURCE_DIR}/build"
                      --web-dir ${PROJECT_BINARY_DIR}/web --out ${CMAKE_CURRENT_BINARY_DIR}/static)
     set_tests_properties(browser.static PROPERTIES LABELS browser TIMEOUT 240)
 endif()
+
+# Drawing a path in the viewer (issue 33): path_test.mjs starts `phasefusion serve --port 0` like
+# viewer_test.mjs, draws a path by mouse clicks on the floor, generates along it and checks the root
+# stays near it. PF_VIEWER_PATH_SCREENSHOT=docs/figures/viewer_path.png ctest -R browser.path
+# refreshes the picture in docs/.
+if(PF_WITH_TORCH)
+    find_program(PF_NODE node)
+    if(NOT PF_NODE)
+        set(PF_NODE node)
+    endif()
+    add_test(NAME browser.path
+             COMMAND ${PF_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/path_test.mjs --binary $<TARGET_FILE:phasefusion>
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/path)
+    set_tests_properties(browser.path PROPERTIES LABELS browser TIMEOUT 180)
+endif()
