@@ -321,8 +321,9 @@ async function run(args) {
             motion.provenancePath && Array.isArray(motion.provenancePath.points),
             'the answer\'s provenance.request has no "path"');
 
-        // --- keyframes on the timeline: the same request again, with two of the take's own poses
-        // pinned (the page has no keyframe editor: the test adds them to the POST body on its way out).
+        // --- keyframes on the timeline: the same request again (loop ticked), with two of the take's
+        // own poses pinned (the page has no keyframe editor: the test adds them to the POST body on its
+        // way out).
         const keyFrames = [20, 50];
         const keyPoses  = await page.evaluate(
             (frames) => frames.map((f) => ({frame: f, joints: window.pfViewer.take.motion.joints[f]})),
@@ -331,6 +332,7 @@ async function run(args) {
             const body = JSON.parse(route.request().postData());
             route.continue({postData: JSON.stringify({...body, keyframes: keyPoses})});
         });
+        await page.check('#loop');  // a seamless loop stays put: with a path the page must not ask for one
         await page.click('#generate');
         await until(
             page, 'Generate with keyframes answers',
@@ -347,6 +349,9 @@ async function run(args) {
             `the timeline marks keyframes at ${JSON.stringify(ticks)}, ` +
                 `expected ${JSON.stringify(keyFrames)}`);
         await page.unroute('**/v1/generate');
+        expect(
+            sent.length === 2 && sent[1].path && !('loop' in sent[1]),
+            `with loop ticked and a path the page sent ${JSON.stringify({...sent[1], prompts: undefined})}`);
 
         // The screenshot (docs/figures/viewer_path.png): half-way through this take, path and ticks shown.
         await until(

@@ -98,11 +98,13 @@ function generateRequest(list) {
         seed: Number(ui.seed.value),
         fps: Number(ui.fps.value)
     };
-    // A seamless loop is one prompt's (docs/composition.md); playback repeats a take either way.
-    if (ui.loop.checked && list.length === 1) request.loop = true;
     // With a path the take starts at its first point facing the second and ends at the last; its
-    // length comes from the path, the prompts' seconds only share it out (docs/serve.md).
-    if (pathPoints.length >= 2) request.path = {points: pathPoints.map(([x, z]) => [round(x), round(z)])};
+    // length comes from the path, the prompts' seconds only share it out (docs/viewer.md).
+    const path = pathPoints.length >= 2;
+    if (path) request.path = {points: pathPoints.map(([x, z]) => [round(x), round(z)])};
+    // A seamless loop is one prompt's (docs/composition.md) and stays where it is, so never with a
+    // path (the server refuses the two together); playback repeats a take either way.
+    if (ui.loop.checked && list.length === 1 && !path) request.loop = true;
     return request;
 }
 
