@@ -23,6 +23,7 @@
 #include "io/cairo_canvas.h"
 #include "model/model_file.h"
 #include "model/text_to_motion.h"
+#include "motion/facing.h"
 #include "motion/hml_skeleton.h"
 #include "rig/floor_path.h"
 #include "rig/keyframe_warp.h"
@@ -78,6 +79,12 @@ double travel_turn_deg(const motion::JointPositions& j, double fps) {
     return (r.heading.back() - r.heading.front()) * 180 / M_PI;
 }
 
+// The hips' and shoulders' facing turned through from the first frame to the last, degrees.
+double body_turn_deg(const motion::JointPositions& j) {
+    const std::vector<double> f = motion::facing_angles(j.xyz, j.n_frames, j.n_joints);
+    return (f.back() - f.front()) * 180 / M_PI;
+}
+
 double path_turn_deg(const std::vector<rig::FloorPoint>& p) {
     const rig::FloorCurve c = rig::FloorCurve::from_points(p);
     return (c.heading_at(c.length()) - c.heading_at(0)) * 180 / M_PI;
@@ -92,7 +99,9 @@ json measure_path(const model::GeneratedMotion& m, const std::vector<rig::FloorP
         const double d       = rig::distance_to_polyline({r.x, r.z}, pts);
         sum += d;
         worst = std::max(worst, d);
-        if (reached < 0 && std::hypot(r.x - pts.back().x, r.z - pts.back().z) < 0.1) reached = t;
+        // After half the take: a closed path ends where it starts.
+        if (reached < 0 && 2 * t >= T && std::hypot(r.x - pts.back().x, r.z - pts.back().z) < 0.1)
+            reached = t;
     }
     const motion::Vec3 end = m.joints.at(T - 1, 0);
     return {{"frames", T},
@@ -103,6 +112,7 @@ json measure_path(const model::GeneratedMotion& m, const std::vector<rig::FloorP
             {"reaches_end_s", reached < 0 ? -1.0 : reached / fps},
             {"contact_foot_speed_mps", eval::contact_foot_speed(m.joints, m.contacts, fps)},
             {"root_turn_deg", travel_turn_deg(m.joints, fps)},
+            {"body_turn_deg", body_turn_deg(m.joints)},
             {"path_turn_deg", path_turn_deg(pts)},
             {"tempo", m.path ? m.path->tempo : 0.0},
             {"passes", m.path ? m.path->passes : 0}};
@@ -118,9 +128,9 @@ void draw_from_above(const fs::path& file, const model::GeneratedMotion& m,
     const double margin = 0.8, span = std::max(hi_x - lo_x, hi_z - lo_z) + 2 * margin;
     const int size = 640;
     const double s = (size - 40) / span;
-    // x to the right, z up the page.
+    // Looking down: x to the right, z down the page (Y up, right-handed).
     auto px = [&](double x) { return 20 + (x - (lo_x + hi_x) / 2 + span / 2) * s; };
-    auto py = [&](double z) { return size - 20 - (z - (lo_z + hi_z) / 2 + span / 2) * s; };
+    auto py = [&](double z) { return 20 + (z - (lo_z + hi_z) / 2 + span / 2) * s; };
     io::CairoCanvas canvas(size, size + 30);
     cairo_t* cr = canvas.cr();
     cairo_translate(cr, 0, 30);
@@ -214,6 +224,11 @@ json measure_keyframe(const model::TextToMotion& gen, uint64_t seed) {
         {"jerk_area_with_key", area(with)},
         {"jerk_area_without", area(without)},
         {"contact_foot_speed_with_key_mps", eval::contact_foot_speed(m.joints, m.contacts, m.fps)},
+        // Where the take without the key had its feet down: how fast the key's window slides them.
+        {"contact_foot_speed_with_key_on_plain_contacts_mps",
+         eval::contact_foot_speed(m.joints, plain.contacts, m.fps)},
+        {"contact_frames_with_key", std::count(m.contacts.begin(), m.contacts.end(), uint8_t(1))},
+        {"contact_frames_without", std::count(plain.contacts.begin(), plain.contacts.end(), uint8_t(1))},
         {"contact_foot_speed_without_mps", eval::contact_foot_speed(plain.joints, plain.contacts, plain.fps)},
         {"bone_length_spread_mm", 1000 * eval::bone_length_spread(m.joints, motion::t2m_skeleton().parents)}};
 }

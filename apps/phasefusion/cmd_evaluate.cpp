@@ -169,6 +169,11 @@ RunFn setup_evaluate(CLI::App& app) {
     app.add_option("--pae", f->o.pae,
                    "PAE with its encoder (MODEL_DIR/pae.pfb) for the paper's reconstruction metric at joins "
                    "(default: the model folder's; a packed model has only the decoder)");
+    app.add_option(
+           "--control", f->o.control,
+           "Score features of the output joints of 1x repetition takes: joints (no constraint), path "
+           "(along the real clip's root path and times) or keyframe (its middle pose); docs/control.md")
+        ->check(CLI::IsMember({"joints", "path", "keyframe"}));
     app.add_flag("--no-progress", f->o.quiet, "No progress bar");
     return [f]() {
         auto& o      = f->o;

@@ -278,6 +278,11 @@ RunFn setup_generate(CLI::App& app) {
                         (Where{"", 0, "--start-pose"}),
                         "a path places the take; continuing from --start-pose would move it off the path "
                         "(add --at-origin to keep the take on the path)");
+        if ((tl.path || tl.arrive || !tl.keyframes.empty()) && kind == model::MotionFormat::Npy)
+            log::warn("generate",
+                      "{} holds the model's features, which a path or keyframe does not change; the "
+                      "controlled motion is in .json, .bvh, .glb and --joints",
+                      f->out);
         // Flags given on the command line win over the file's top level.
         auto pick = [&](const char* flag, auto cli, const auto& file) {
             return app.count(flag) > 0 || !file ? cli : *file;

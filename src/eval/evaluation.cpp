@@ -17,6 +17,8 @@
 #include "eval/text_motion_metrics.h"
 #include "eval/transition_evaluation.h"
 #include "model/text_to_motion.h"
+#include "motion/hml_features.h"
+#include "motion/hml_skeleton.h"
 #include "phase/pae_model_file.h"
 #include "phase/phase_codec.h"
 
@@ -58,6 +60,50 @@ std::string cell(const json& j, int digits) {
     return fmt::format("{:.{}f} ± {:.{}f}", j["mean"].get<double>(), digits, j["ci95"].get<double>(), digits);
 }
 
+// A 1x take of `text` for the clip `id` (n frames), constrained by the clip as `control` says, scored
+// on features extracted from its joints: a path or key pose changes the joints, not the model's
+// features. One frame more than n is generated so that the features have n rows.
+motion::FeatureFrames controlled_features(const model::TextToMotion& gen, const data::DatasetDir& dir,
+                                          const std::string& id, const std::string& text, int n,
+                                          uint64_t seed, double guidance, model::GenerateRequest q,
+                                          const std::string& control) {
+    const auto& sk                    = motion::t2m_skeleton();
+    q.segments                        = {model::PromptSegment::of(text, n + 1, seed, guidance)};
+    const motion::JointPositions real = dir.read_joints(id);
+    const int T                       = std::min(real.n_frames, n + 1);
+    if (control == "path") {
+        // The real root every half second (and at the end), without points closer than 5 cm: a
+        // standing clip keeps no path.
+        compose::PathSpec path;
+        std::vector<int> frames;
+        for (int t = 0; t < T - 1; t += 10) frames.push_back(t);
+        frames.push_back(T - 1);
+        for (int t : frames) {
+            const motion::Vec3 r = real.at(t, 0);
+            if (!path.points.empty() &&
+                std::hypot(r.x - path.points.back()[0], r.z - path.points.back()[1]) < 0.05) {
+                if (t != T - 1 || path.points.size() < 2) continue;
+                path.points.pop_back();  // the end keeps its time; the point before it goes
+                path.times.pop_back();
+            }
+            path.points.push_back({r.x, r.z});
+            path.times.push_back(t / 20.0);
+        }
+        if (path.points.size() >= 2 && T == n + 1) q.path = path;
+    } else if (control == "keyframe") {
+        compose::KeyframeSpec key;
+        key.frame                         = std::min(n / 2, real.n_frames - 1);
+        const motion::JointPositions pose = motion::joint_frames(real, key.frame, key.frame + 1);
+        key.joints                        = pose.xyz;
+        q.keyframes                       = {key};
+    }
+    const model::GeneratedMotion m = gen.generate(q);
+    motion::FeatureFrames f        = motion::extract_hml_features(m.joints, sk).features;  // [n, D]
+    f.n_frames                     = std::min(f.n_frames, n);
+    f.values.resize(static_cast<size_t>(f.n_frames) * f.dim);
+    return f;
+}
+
 }  // namespace
 
 EvaluationReport evaluate(const EvaluationOptions& o) {
@@ -68,6 +114,9 @@ EvaluationReport evaluate(const EvaluationOptions& o) {
     for (const auto& m : o.modes)
         PF_EXPECT_INPUT(m == "repetition" || m == "generative", (Where{"", 0, "--modes"}),
                         "modes are repetition and generative, got '{}'", m);
+    PF_EXPECT_INPUT(
+        o.control.empty() || o.control == "joints" || o.control == "path" || o.control == "keyframe",
+        (Where{"", 0, "--control"}), "is joints, path or keyframe, got '{}'", o.control);
     auto gen = model::TextToMotion::load(o.model);
     auto ev  = GuoEvaluator::load(o.evaluator);
     PF_EXPECT_INPUT(
@@ -156,10 +205,14 @@ EvaluationReport evaluate(const EvaluationOptions& o) {
     ProgressBar bar("evaluate", total, "motion", o.quiet);
 
     auto generate = [&](const std::string& text, int n, int L, const std::string& mode, uint64_t seed,
-                        double g, int steps) {
+                        double g, int steps, const std::string& clip_id) {
         model::GenerateRequest q;
         q.steps   = steps;
         q.threads = o.threads;
+        if (!o.control.empty() && L == 1 && mode == "repetition") {
+            bar.advance(1);
+            return controlled_features(gen, dir, clip_id, text, n, seed, g, q, o.control);
+        }
         if (mode == "generative")
             for (int i = 0; i < L; ++i)
                 q.segments.push_back(model::PromptSegment::of(text, n, seed + static_cast<uint64_t>(i), g));
@@ -222,7 +275,7 @@ EvaluationReport evaluate(const EvaluationOptions& o) {
                             const int n = (clips[order[i]].features.n_frames / unit) * unit;
                             fs.push_back(generate(texts[i], n, rows[ri].length, rows[ri].mode,
                                                   o.seed + 7919ULL * static_cast<uint64_t>(r * N + i), g,
-                                                  steps));
+                                                  steps, clips[order[i]].id));
                         }
                         motion_emb = rows_of(ev.embed_motion(fs));
                         acc[ri].fid.push_back(
@@ -238,9 +291,10 @@ EvaluationReport evaluate(const EvaluationOptions& o) {
                                 std::vector<motion::FeatureFrames> rep;
                                 const int n = (clips[order[c]].features.n_frames / unit) * unit;
                                 for (int k = 0; k < R; ++k)
-                                    rep.push_back(generate(
-                                        texts[c], n, rows[ri].length, rows[ri].mode,
-                                        o.seed + 104729ULL * static_cast<uint64_t>(k + 1) + c, g, steps));
+                                    rep.push_back(
+                                        generate(texts[c], n, rows[ri].length, rows[ri].mode,
+                                                 o.seed + 104729ULL * static_cast<uint64_t>(k + 1) + c, g,
+                                                 steps, clips[order[c]].id));
                                 auto e = rows_of(ev.embed_motion(rep));
                                 mm.insert(mm.end(), e.begin(), e.end());
                             }
@@ -261,7 +315,8 @@ EvaluationReport evaluate(const EvaluationOptions& o) {
                 }
             }
             json table = json::array();
-            markdown += fmt::format("\n### guidance {:g}, DDIM {} steps\n\n", g, steps);
+            markdown += fmt::format("\n### guidance {:g}, DDIM {} steps{}\n\n", g, steps,
+                                    o.control.empty() ? "" : ", control: " + o.control);
             markdown += "| | R-Precision top 1 | top 2 | top 3 | FID | MM-Dist | Diversity | MModality |\n";
             markdown += "|---|---|---|---|---|---|---|---|\n";
             for (size_t ri = 0; ri < rows.size(); ++ri) {
@@ -283,7 +338,7 @@ EvaluationReport evaluate(const EvaluationOptions& o) {
                                         cell(row["MultiModality"], 3));
                 table.push_back(row);
             }
-            settings.push_back({{"guidance", g}, {"steps", steps}, {"rows", table}});
+            settings.push_back({{"guidance", g}, {"steps", steps}, {"control", o.control}, {"rows", table}});
         }
     json transitions;
     if (!pairs.empty()) {

@@ -39,6 +39,11 @@ struct EvaluationOptions {
     int transition_pairs = 32;
     int transition_loops = 16;
     std::filesystem::path pae;
+    // docs/control.md: "" generates from the caption alone and scores the model's features; the others
+    // score features extracted from the output joints (motion/hml_features.h) of 1x repetition
+    // takes: "joints" (no constraint, the reference for the next two), "path" (each take along its
+    // real clip's root path, with the clip's times) and "keyframe" (the clip's middle pose met).
+    std::string control;
 };
 
 struct EvaluationReport {

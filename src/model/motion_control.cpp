@@ -10,10 +10,6 @@
 namespace phasefusion::model {
 namespace {
 
-// Below this mean speed (m/s) a take does not travel, and a path without times cannot say how long
-// it should take.
-constexpr double kMinTravelSpeed = 0.1;
-
 int total_frames(const GenerateRequest& q) {
     long n = 0;
     for (const auto& s : q.segments) n += s.n_frames;
@@ -34,6 +30,38 @@ void check_path_seconds(double seconds, double length, double speed) {
 }
 
 }  // namespace
+
+namespace {
+
+constexpr int kMaxUntimedPasses = 3, kMaxTimedPasses = 2;
+
+// The followed curve is no longer than the polyline (the smoothing cuts corners); an arrival's
+// Bezier is no longer than its control polygon, 7/3 of the straight line.
+double path_length_bound(const GenerateRequest& q) {
+    double L = 0;
+    if (q.path)
+        for (size_t i = 1; i < q.path->points.size(); ++i)
+            L += std::hypot(q.path->points[i][0] - q.path->points[i - 1][0],
+                            q.path->points[i][1] - q.path->points[i - 1][1]);
+    if (q.arrive) L = 7.0 / 3.0 * std::hypot(q.arrive->x, q.arrive->z);
+    return L;
+}
+
+}  // namespace
+
+int path_take_frames_bound(const GenerateRequest& q) {
+    if (!q.path && !q.arrive) return total_frames(q);
+    if (q.path && !q.path->times.empty())
+        return static_cast<int>(std::min(1e9, std::round(q.path->times.back() * q.fps) + 1));
+    const double seconds = std::min(kMaxPathSeconds, path_length_bound(q) / kMinPathSpeed);
+    return std::max(total_frames(q),
+                    static_cast<int>(std::ceil(seconds * q.fps * (1 + kPathLengthTolerance))) + 1);
+}
+
+int path_passes_bound(const GenerateRequest& q) {
+    if (!q.path && !q.arrive) return 1;
+    return q.path && !q.path->times.empty() ? kMaxTimedPasses : kMaxUntimedPasses;
+}
 
 std::vector<rig::FloorPoint> control_path_points(const GenerateRequest& q, const rig::FloorPoint& start) {
     std::vector<rig::FloorPoint> points;
@@ -77,18 +105,18 @@ RawTake take_along_path(const GenerateRequest& q, const TakeRunner& run) {
                 std::clamp(travel > 1e-6 ? r.tempo * L / travel : r.tempo * (1 + kPathTempoRange),
                            q.tempo * (1 - kPathTempoRange), q.tempo * (1 + kPathTempoRange));
             const double tempo = std::clamp(wanted, compose::kTimelineMinTempo, compose::kTimelineMaxTempo);
-            if (pass >= 1 || std::abs(tempo / r.tempo - 1) < kPathLengthTolerance) break;
+            if (pass + 1 >= kMaxTimedPasses || std::abs(tempo / r.tempo - 1) < kPathLengthTolerance) break;
             r.tempo = tempo;
             continue;
         }
         const double speed = travel / seconds;
         PF_EXPECT_INPUT(
-            speed >= kMinTravelSpeed, (Where{"", 0, q.path ? "path" : "arrive"}),
+            speed >= kMinPathSpeed, (Where{"", 0, q.path ? "path" : "arrive"}),
             "\"{}\" hardly travels ({:.2f} m/s over {:.1f} s), so the path cannot say how long it takes: "
             "give the path \"times\", or a prompt that moves (walks, runs)",
             q.segments.front().text, speed, seconds);
         const double k = L / travel;
-        if (pass >= 2 || std::abs(k - 1) < kPathLengthTolerance) break;
+        if (pass + 1 >= kMaxUntimedPasses || std::abs(k - 1) < kPathLengthTolerance) break;
         check_path_seconds(seconds * k, L, speed);
         scale_lengths(r, k);
     }
@@ -115,7 +143,9 @@ void meet_key_poses(GeneratedMotion& m, const GenerateRequest& q) {
     if (q.keyframes.empty()) return;
     const std::vector<rig::KeyPose> keys = key_poses_of(q);
     if (m.raw_joints.n_frames > 0) {
-        m.joints     = rig::meet_key_poses_rigid(m.joints, keys, m.fps, rig::rest_of_key_pose(keys.front()));
+        const motion::JointPositions before = m.joints;
+        m.joints = rig::meet_key_poses_rigid(m.joints, keys, m.fps, rig::rest_of_key_pose(keys.front()));
+        if (!m.contacts.empty()) rig::release_moved_contacts(before, m.joints, m.contacts, m.fps);
         m.raw_joints = rig::meet_key_poses(m.raw_joints, keys, m.fps);
     } else {
         m.joints = rig::meet_key_poses(m.joints, keys, m.fps);

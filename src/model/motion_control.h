@@ -30,6 +30,16 @@ inline constexpr double kPathTempoRange = 0.2;
 // own travel is within this fraction of the path's length (the rest scales the stride).
 inline constexpr double kPathLengthTolerance = 0.03;
 
+// A take along a path without times must travel at least this fast on average (m/s; real walks of
+// the elderly make 0.7): slower motion cannot say how long the path takes, and the bound is what
+// lets the server know a path request's cost before it runs.
+inline constexpr double kMinPathSpeed = 0.3;
+
+// Upper bounds on what take_along_path runs for `request`: output frames of its longest pass, and
+// passes (pipeline runs). For the server's work budget (serve/work_budget.h).
+int path_take_frames_bound(const GenerateRequest& request);
+int path_passes_bound(const GenerateRequest& request);
+
 // The points `request` asks the take to follow: its path's, or a curve to its arrival spot from
 // `start` (where the take's root starts).
 std::vector<rig::FloorPoint> control_path_points(const GenerateRequest& request,

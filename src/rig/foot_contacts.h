@@ -11,6 +11,8 @@ namespace phasefusion::rig {
 // The four foot-contact channels of HumanML3D features, in their column order.
 enum ContactChannel { kLeftAnkle = 0, kLeftToe = 1, kRightAnkle = 2, kRightToe = 3 };
 inline constexpr int kContactChannels = 4;
+// The SMPL-22 joint each channel belongs to (left ankle, left toe, right ankle, right toe).
+inline constexpr std::array<int, kContactChannels> kContactJoints = {7, 10, 8, 11};
 
 // Per frame, which of the four foot joints touch the floor: [T, 4] of 0 or 1.
 struct FootContacts {

@@ -8,6 +8,7 @@
 #include "motion/hml_skeleton.h"
 #include "motion/rigid_fit.h"
 #include "rig/floor_path.h"
+#include "rig/foot_contacts.h"
 
 namespace phasefusion::rig {
 namespace {
@@ -67,6 +68,22 @@ void check_key_poses(const std::vector<KeyPose>& keys, int n_frames) {
         for (size_t k = 0; k < i; ++k)
             PF_EXPECT_INPUT(keys[k].frame != keys[i].frame, (Where{"", 0, field + ".frame"}),
                             "keyframes[{}] is at frame {} already", k, keys[i].frame);
+    }
+}
+
+void release_moved_contacts(const JointPositions& before, const JointPositions& after,
+                            std::vector<uint8_t>& contacts, double fps, double max_speed) {
+    const int T = before.n_frames;
+    PF_CHECK(after.n_frames == T && contacts.size() == static_cast<size_t>(T) * kContactChannels,
+             "{} and {} frames, {} contacts", T, after.n_frames, contacts.size());
+    for (int c = 0; c < kContactChannels; ++c) {
+        const int j = kContactJoints[c];
+        for (int t = 1; t < T; ++t) {
+            const Vec3 d = (after.at(t, j) - before.at(t, j)) - (after.at(t - 1, j) - before.at(t - 1, j));
+            if (std::hypot(d.x, d.z) * fps <= max_speed) continue;
+            contacts[static_cast<size_t>(t) * kContactChannels + c]     = 0;
+            contacts[static_cast<size_t>(t - 1) * kContactChannels + c] = 0;
+        }
     }
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "motion/joint_positions.h"
@@ -41,6 +42,12 @@ motion::JointPositions meet_key_poses_rigid(const motion::JointPositions& joints
 // On any joints (the raw recovery, without the clean-up): the same weights on joint positions.
 motion::JointPositions meet_key_poses(const motion::JointPositions& joints, const std::vector<KeyPose>& keys,
                                       double fps, const KeyframeWarp& options = {});
+
+// Contacts [T, 4] (rig/foot_contacts.h's order) let go where the key poses moved their joint across
+// the floor faster than `max_speed` (m/s) between `before` and `after`: a foot the displacement
+// slides is not planted, and the output should not say it is.
+void release_moved_contacts(const motion::JointPositions& before, const motion::JointPositions& after,
+                            std::vector<uint8_t>& contacts, double fps, double max_speed = 0.05);
 
 // The bones of a key pose as rest offsets [22] (motion::RigidFit::rest), for the take's skeleton.
 std::vector<motion::Vec3> rest_of_key_pose(const KeyPose& key);

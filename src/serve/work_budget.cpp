@@ -3,18 +3,20 @@
 #include <fmt/format.h>
 
 #include "compose/frame_clock.h"
+#include "model/motion_control.h"
 
 namespace phasefusion::serve {
 
 RequestWork work_of(const model::GenerateRequest& q) {
     RequestWork w;
-    w.denoiser_calls = static_cast<long>(q.n_samplings()) * q.steps;
-    int n_out        = 0;
-    for (const auto& s : q.segments) n_out += s.n_frames;
+    // A path's take is fitted over several pipeline runs, each at most as long as the bound.
+    const long passes = model::path_passes_bound(q);
+    w.denoiser_calls  = static_cast<long>(q.n_samplings()) * q.steps * passes;
+    const int n_out   = model::path_take_frames_bound(q);
     const double step = compose::FrameClock{q.fps, q.tempo}.step();
     if (n_out > 0) {
         const compose::LatticePlan plan = compose::plan_lattice(n_out, step);
-        w.decoded_rows                  = static_cast<long>(plan.density) * plan.n_m;
+        w.decoded_rows                  = static_cast<long>(plan.density) * plan.n_m * passes;
     }
     return w;
 }
