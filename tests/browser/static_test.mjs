@@ -3,8 +3,9 @@
 // inside this process (no phasefusion process runs), opens the page in Debian's headless Chromium
 // through playwright-core, and checks that window.phasefusion.generate(request), with request the
 // body of POST /v1/generate, answers the same motion JSON as the native CLI for the same request
-// (joints within 1e-4 m), on the SIMD build and on the fallback without SIMD (?wasm=nosimd); then that
-// the page's own Generate button plays a take in static mode. Prints, never asserts, the timings:
+// (joints within 1e-4 m), on the SIMD build and on the fallback without SIMD (?wasm=nosimd), and the
+// same for a walk along a top-level "path" (the CLI's --path FILE.json), whose root must end within
+// 0.05 m of the path's last point; then that the page's own Generate button plays a take in static mode. Prints, never asserts, the timings:
 // time to the first motion after the page starts loading, and per 10 s motion in each build.
 // Fails (never skips) when Chromium, web/node_modules or the WebAssembly build is missing.
 //
@@ -31,6 +32,11 @@ const kRequest = {
     seed: 1
 };
 const kTolerance  = 1e-4;  // metres
+// A walk along a path (the top-level "path" of POST /v1/generate, the CLI's --path FILE.json): the
+// same seed, no length given (the path's own), its root ending on the path's last point.
+const kPath        = {points: [[0, 0], [0, 3], [3, 3]]};
+const kPathRequest = {prompts: [{text: 'a person walks forward'}], seed: 1, path: kPath};
+const kPathEndTolerance = 0.05;  // metres, the root's last frame from the path's last point (x, z)
 const kTenSeconds = {
     prompts: [{text: 'a person walks forward', seconds: 10}],
     seed: 1
@@ -116,19 +122,32 @@ function startStaticServer(root) {
             () => resolve({server, served, missing, url: `http://127.0.0.1:${server.address().port}`})));
 }
 
+// Runs `binary generate ...argv -o FILE` and returns FILE's text.
+function generateNatively(binary, argv, file) {
+    const all = ['generate', ...argv, '-o', file];
+    const run = spawnSync(binary, all, {encoding: 'utf8'});
+    expect(run.status === 0, `${binary} ${all.join(' ')} failed (${run.status}): ${run.stderr}`);
+    return fs.readFileSync(file, 'utf8');
+}
+
 // The native CLI's answer for kRequest: the same prompts, seconds and seed as flags.
 function nativeMotion(binary, out) {
     const read = (ext) => {
-        const file = path.join(out, `native.${ext}`);
-        const argv = ['generate', kRequest.prompts[0].text, '--seconds', String(kRequest.prompts[0].seconds)];
+        const argv = [kRequest.prompts[0].text, '--seconds', String(kRequest.prompts[0].seconds)];
         for (const p of kRequest.prompts.slice(1))
             argv.push('--then', p.text, '--seconds', String(p.seconds));
-        argv.push('--seed', String(kRequest.seed), '-o', file);
-        const run = spawnSync(binary, argv, {encoding: 'utf8'});
-        expect(run.status === 0, `${binary} ${argv.join(' ')} failed (${run.status}): ${run.stderr}`);
-        return fs.readFileSync(file, 'utf8');
+        argv.push('--seed', String(kRequest.seed));
+        return generateNatively(binary, argv, path.join(out, `native.${ext}`));
     };
     return {motion: JSON.parse(read('json')), bvh: read('bvh')};
+}
+
+// The native CLI's answer for kPathRequest: the path in a file, `--path FILE.json`.
+function nativePathMotion(binary, out) {
+    const file = path.join(out, 'path.json');
+    fs.writeFileSync(file, JSON.stringify(kPath));
+    const argv = [kPathRequest.prompts[0].text, '--seed', String(kPathRequest.seed), '--path', file];
+    return JSON.parse(generateNatively(binary, argv, path.join(out, 'native_path.json')));
 }
 
 // The largest difference between the numbers of two BVH texts that have the same words otherwise
@@ -228,6 +247,8 @@ async function run(args) {
 
     const {motion: native, bvh: nativeBvh} = nativeMotion(args.binary, args.out);
     log(`native reference: ${native.n_frames} frames`);
+    const nativePath = nativePathMotion(args.binary, args.out);
+    log(`native reference along the path: ${nativePath.n_frames} frames`);
     const own                       = await startStaticServer(web);
     const {server, served, missing} = own;
     const url                       = args.url ? args.url.replace(/\/$/, '') : own.url;
@@ -294,6 +315,37 @@ async function run(args) {
             const bvhDiff = maxBvhDifference(bvh, nativeBvh);
             log(`${variant}: the BVH's numbers within ${bvhDiff.toExponential(2)} of the native CLI's`);
             expect(bvhDiff <= 0.01, `the browser's BVH differs from the native one by ${bvhDiff}`);
+            // A walk along a path: the same take as the CLI's --path, its root ending on the last point.
+            const along = await r.page.evaluate(async (q) => {
+                try {
+                    return {motion: await window.phasefusion.generate(q)};
+                } catch (error) {
+                    return {code: error.code, message: error.message};
+                }
+            }, kPathRequest);
+            expect(
+                along.motion,
+                `static mode refused the path take: ${along.code}: ${along.message}`);
+            expect(
+                along.motion.n_frames === nativePath.n_frames &&
+                    along.motion.joints.length === nativePath.joints.length,
+                `the path take has ${along.motion.n_frames} frames in the browser, ${
+                    nativePath.n_frames} natively`);
+            const pathWorst = maxJointDifference(along.motion.joints, nativePath.joints);
+            const root      = along.motion.joints[along.motion.joints.length - 1][0];
+            const goal      = kPath.points[kPath.points.length - 1];
+            const miss      = Math.hypot(root[0] - goal[0], root[2] - goal[1]);
+            log(`${variant}: path take: ${along.motion.n_frames} frames, joints within ${
+                pathWorst.d.toExponential(2)} m of the native CLI's (frame ${pathWorst.frame}, joint ${
+                pathWorst.joint}); the root ends ${miss.toFixed(3)} m from [${goal}]`);
+            expect(
+                pathWorst.d <= kTolerance,
+                `the path take's joints differ from the native CLI's by ${pathWorst.d} m ` +
+                    `(frame ${pathWorst.frame}, joint ${pathWorst.joint}; tolerance ${kTolerance})`);
+            expect(
+                miss <= kPathEndTolerance,
+                `the path take's root ends at [${root[0]}, ${root[2]}], ${miss} m from [${goal}] (limit ${
+                    kPathEndTolerance})`);
             await r.page.close();
         }
 
