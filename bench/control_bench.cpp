@@ -21,6 +21,7 @@
 #include "eval/join_metrics.h"
 #include "eval/motion_smoothness.h"
 #include "io/cairo_canvas.h"
+#include "io/motion_npy.h"
 #include "model/model_file.h"
 #include "model/text_to_motion.h"
 #include "motion/facing.h"
@@ -233,23 +234,53 @@ json measure_keyframe(const model::TextToMotion& gen, uint64_t seed) {
         {"bone_length_spread_mm", 1000 * eval::bone_length_spread(m.joints, motion::t2m_skeleton().parents)}};
 }
 
+// evaluate's transition table for key frames (eval/join_metrics.h): the jerk crop around frame 50 of
+// `n` 5 s walks (seeds 1..n) with a key pose from frame 40 of a take of `key_text` (seed + 100), the
+// same takes without the key, and
+// the real joins of the dataset's clips; PJ and AUJ against the real jerk level.
+json keyframe_joins(const model::TextToMotion& gen, const std::vector<motion::JointPositions>& clips,
+                    const std::string& key_text, int n) {
+    const eval::RealJoins real = eval::real_joins(clips, 30);
+    eval::JoinSet with(30), without(30);
+    for (int k = 1; k <= n; ++k) {
+        const auto seed = static_cast<uint64_t>(k);
+        const model::GeneratedMotion arms =
+            gen.generate(model::GenerateRequest::single(key_text, 60, seed + 100));
+        model::GenerateRequest q = model::GenerateRequest::single("a person walks forward", 100, seed);
+        without.add(gen.generate(q).joints, 50);
+        compose::KeyframeSpec key;
+        key.frame = 50;
+        key.joints.assign(arms.joints.xyz.begin() + 40 * 66, arms.joints.xyz.begin() + 41 * 66);
+        q.keyframes = {key};
+        with.add(gen.generate(q).joints, 50);
+    }
+    return {{"real", eval::summarize_joins(real.joins, real.jerk_level)},
+            {"walk_with_key", eval::summarize_joins(with, real.jerk_level)},
+            {"walk_without_key", eval::summarize_joins(without, real.jerk_level)}};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     bool quick = false;
-    fs::path figures;
+    fs::path figures, real_dir;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--quick") {
             quick = true;
         } else if (a == "--figures" && i + 1 < argc) {
             figures = argv[++i];
+        } else if (a == "--real" && i + 1 < argc) {
+            real_dir = argv[++i];
         } else {
             std::fprintf(
                 a == "--help" ? stdout : stderr,
-                "bench_control [--quick] [--figures DIR]: paths and keyframes on the bundled model, one "
-                "JSON object\n  --quick    seed 1 only\n  --figures  also write pictures from above into "
-                "DIR\n");
+                "bench_control [--quick] [--figures DIR] [--real DATASET]: paths and keyframes on the "
+                "bundled "
+                "model, one JSON object\n  --quick    seed 1 only\n  --figures  also write pictures from "
+                "above "
+                "into DIR\n  --real     an imported dataset: the jerk around keys as evaluate's transition "
+                "table measures joins, with its real row\n");
             return a == "--help" ? 0 : 2;
         }
     }
@@ -301,6 +332,15 @@ int main(int argc, char** argv) {
         }
     }
     for (uint64_t seed : seeds) out["keyframes"].push_back(measure_keyframe(gen, seed));
+    if (!real_dir.empty()) {
+        std::vector<motion::JointPositions> clips;
+        for (const auto& entry : fs::directory_iterator(real_dir / "new_joints"))
+            if (entry.path().extension() == ".npy") clips.push_back(io::read_joints_npy(entry.path(), 22));
+        const int n           = quick ? 4 : 20;
+        out["keyframe_joins"] = {
+            {"a pose of another walk", keyframe_joins(gen, clips, "a person walks forward", n)},
+            {"arms raised", keyframe_joins(gen, clips, "a person raises both arms", n)}};
+    }
     std::printf("%s\n", out.dump(2).c_str());
     return 0;
 }

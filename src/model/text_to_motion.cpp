@@ -566,10 +566,7 @@ void clean_generated_motion(GeneratedMotion& m, const GenerateRequest& q,
         m.loop_next = std::move(c.loop_next);
     } else {
         rig::CleanupOptions options;
-        if (!q.keyframes.empty()) {
-            options.keys = key_poses_of(q);
-            options.rest = rig::rest_of_key_pose(options.keys.front());
-        }
+        if (!q.keyframes.empty()) options.rest = rig::rest_of_key_pose(key_poses_of(q).front());
         c = rig::clean_motion(m.joints, m.features, m.fps, options);
     }
     m.joints   = std::move(c.joints);

@@ -99,41 +99,6 @@ motion::RigidFit smooth_rigid(const JointPositions& raw, int passes, const std::
     return fit;
 }
 
-// Each key's feet as the key has them, where the take has that foot joint down at the key's frame:
-// the contact is pinned where the key puts the joint (the reference holds it there for the whole
-// contact, so the pin is the key's), or let go if the key lifts it clear of the floor. A foot in the
-// air at the key's frame stays free (planting it there too slid the feet less but doubled the jerk
-// around the key: docs/control.md). `rigid` meets the keys already (its key frames are the placed
-// keys).
-void plant_key_feet(const JointPositions& rigid, JointPositions& reference, FootContacts& contacts,
-                    const std::vector<KeyPose>& keys, const FootLocking& o) {
-    const int T = rigid.n_frames;
-    for (const KeyPose& key : keys) {
-        const int F = key.frame;
-        // The key's own floor: its lower toe at the toes' contact height.
-        const double ground = std::min(rigid.at(F, 10).y, rigid.at(F, 11).y) - o.toe_contact_height;
-        for (int c = 0; c < kContactChannels; ++c) {
-            if (!contacts.at(F, c)) continue;
-            const int j = kContactJoints[c];
-            const double contact_height =
-                c == kLeftToe || c == kRightToe ? o.toe_contact_height : o.ankle_contact_height;
-            const bool lifted = rigid.at(F, j).y - ground - contact_height > o.contact_tolerance;
-            int a = F, b = F;
-            while (a > 0 && contacts.at(a - 1, c)) --a;
-            while (b + 1 < T && contacts.at(b + 1, c)) ++b;
-            const Vec3 at = rigid.at(F, j);
-            for (int t = a; t <= b; ++t) {
-                if (lifted) {
-                    contacts.set(t, c, false);
-                } else {
-                    const Vec3 p = reference.at(t, j);
-                    reference.set(t, j, {at.x, p.y, at.z});
-                }
-            }
-        }
-    }
-}
-
 }  // namespace
 
 CleanedMotion clean_motion(const JointPositions& raw, const motion::FeatureFrames& features, double fps,
@@ -144,15 +109,9 @@ CleanedMotion clean_motion(const JointPositions& raw, const motion::FeatureFrame
     CleanedMotion out;
     out.contacts = clean_contacts(features, fps, o.contacts);
     if (raw.n_frames == 0) return out;
-    JointPositions rigid     = motion::forward_kinematics(smooth_rigid(raw, o.smoothing_passes, o.rest), sk);
-    JointPositions reference = raw;
-    if (!o.keys.empty()) {
-        PF_CHECK(!o.rest.empty(), "key poses need the skeleton they are met on");
-        rigid     = meet_key_poses_rigid(rigid, o.keys, fps, o.rest);
-        reference = meet_key_poses(raw, o.keys, fps);
-        plant_key_feet(rigid, reference, out.contacts, o.keys, o.locking);
-    }
-    const LockedFeet locked = lock_feet(rigid, out.contacts, fps, o.locking, &reference);
+    const JointPositions rigid =
+        motion::forward_kinematics(smooth_rigid(raw, o.smoothing_passes, o.rest), sk);
+    const LockedFeet locked = lock_feet(rigid, out.contacts, fps, o.locking, &raw);
     if (!motion::has_rigid_fit(locked.joints, sk)) {
         // Degenerate legs (an untrained model's folded bones): the rigid motion, nothing pinned.
         out.joints = rigid;

@@ -6,7 +6,6 @@
 #include "motion/joint_positions.h"
 #include "rig/foot_contacts.h"
 #include "rig/foot_locking.h"
-#include "rig/keyframe_warp.h"
 
 namespace phasefusion::rig {
 
@@ -24,11 +23,6 @@ struct CleanupOptions {
     // The skeleton's bones (motion::RigidFit::rest); empty: the motion's own mean bone lengths. A
     // take with key poses gets the first key's, so that the key is met exactly (rig/keyframe_warp.h).
     std::vector<motion::Vec3> rest;
-    // Key poses met before the feet are pinned (rig/keyframe_warp.h): the contact that holds a foot
-    // at a key's frame is pinned where the key puts that foot (or let go, if the key lifts it), so
-    // the key does not slide a planted foot; the caller meets the keys again afterwards, exactly,
-    // with what the pinning left (millimetres).
-    std::vector<KeyPose> keys;
 };
 
 struct CleanedMotion {
