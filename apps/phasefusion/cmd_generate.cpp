@@ -204,7 +204,8 @@ RunFn setup_generate(CLI::App& app) {
                    "Meet a pose at an output frame: FRAME:FILE[:SOURCE_FRAME], FILE a .npy of joints "
                    "[T, 22, 3] or features [T, 263] or a .bvh (SOURCE_FRAME default 0); its root position "
                    "and heading come from the take. Repeatable")
-        ->take_all();
+        ->expected(1)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     app.add_flag("--no-join-pose", f->no_join_pose,
                  "Ablation: sample each --then segment without the pose the one before ends in");
     app.add_option("--pose-guidance", f->pose_guidance,
