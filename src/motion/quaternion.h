@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -65,6 +66,15 @@ inline Quat qbetween(const Vec3& a, const Vec3& b) {
 inline Quat qaxis_angle(const Vec3& unit_axis, double radians) {
     double s = std::sin(radians / 2);
     return {std::cos(radians / 2), unit_axis.x * s, unit_axis.y * s, unit_axis.z * s};
+}
+
+// The rotation a fraction `w` of the way from the identity to `q`, the short way round: a weight
+// on a rotation (seam closing, key poses spread over a window).
+inline Quat qslerp_identity(const Quat& q, double w) {
+    const Quat r   = q.w < 0 ? Quat{-q.w, -q.x, -q.y, -q.z} : q;
+    const double s = std::sqrt(std::max(0.0, 1 - r.w * r.w));
+    if (s < 1e-12) return {};
+    return qaxis_angle({r.x / s, r.y / s, r.z / s}, 2 * std::acos(std::clamp(r.w, -1.0, 1.0)) * w);
 }
 
 // Row-major 3x3 rotation matrix m[row][col], with HumanML3D's 2/|q|^2 scaling.

@@ -21,14 +21,6 @@ double bump(double x) {
     return std::abs(x) >= 1 ? 0.0 : a * a * a;
 }
 
-Quat slerp_identity(const Quat& q, double w) {  // identity..q at w, the short way
-    const Quat r   = q.w < 0 ? Quat{-q.w, -q.x, -q.y, -q.z} : q;
-    const double s = std::sqrt(std::max(0.0, 1 - r.w * r.w));
-    if (s < 1e-12) return {};
-    const double angle = 2 * std::atan2(s, r.w);
-    return motion::qaxis_angle({r.x / s, r.y / s, r.z / s}, angle * w);
-}
-
 // Each key's window in frames, at most `window_s` and never reaching another key's frame.
 std::vector<double> windows_of(const std::vector<KeyPose>& keys, double fps, const KeyframeWarp& o) {
     std::vector<double> w(keys.size(), std::max(1.0, o.window_s * fps));
@@ -118,7 +110,8 @@ JointPositions meet_key_poses_rigid(const JointPositions& joints, const std::vec
             if (w == 0) continue;
             for (int j = 0; j < J; ++j) {
                 Quat& q = local[static_cast<size_t>(t) * J + j];
-                q = t == F ? key_local[j] : motion::qnormalize(motion::qmul(slerp_identity(delta[j], w), q));
+                q       = t == F ? key_local[j]
+                                 : motion::qnormalize(motion::qmul(motion::qslerp_identity(delta[j], w), q));
             }
             fit.root[t] += root_delta * w;
         }

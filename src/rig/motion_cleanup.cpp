@@ -13,14 +13,6 @@ using motion::JointPositions;
 using motion::Quat;
 using motion::Vec3;
 
-Quat qslerp_identity(const Quat& q, double w) {  // identity..q at w, the short way
-    Quat r             = q.w < 0 ? Quat{-q.w, -q.x, -q.y, -q.z} : q;
-    const double angle = 2 * std::acos(std::clamp(r.w, -1.0, 1.0));
-    const double s     = std::sqrt(std::max(0.0, 1 - r.w * r.w));
-    if (s < 1e-12) return {};
-    return motion::qaxis_angle({r.x / s, r.y / s, r.z / s}, angle * w);
-}
-
 // A rigid loop's fit, frames [0, T] (frame T the next cycle's first), with the seam eased shut over
 // the cycle: local rotations and the root's height (and in place its xz) move by t/T of the step
 // from frame T back to frame 0.
@@ -36,7 +28,7 @@ void close_seam(motion::RigidFit& fit, bool in_place) {
     for (int t = 1; t <= T; ++t) {
         const double w = static_cast<double>(t) / T;
         for (int j = 0; j < J; ++j)
-            L(t, j) = motion::qnormalize(motion::qmul(qslerp_identity(delta[j], w), L(t, j)));
+            L(t, j) = motion::qnormalize(motion::qmul(motion::qslerp_identity(delta[j], w), L(t, j)));
         fit.root[t] += root_step * w;
     }
     motion::set_local_rotations(fit, local, sk);
