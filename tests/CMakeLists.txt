@@ -7,6 +7,13 @@ target_compile_definitions(pf_test_support PUBLIC PF_SHARED_DIR="${PF_SHARED_DIR
                                                   PF_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(pf_test_support PUBLIC pf_core GTest::gtest)
 
+# Node.js runs the browser tests and the glTF validator (it comes with npm, scripts/install-deps.sh);
+# without it ctest reports the missing program when those tests run.
+find_program(PF_NODE node)
+if(NOT PF_NODE)
+    set(PF_NODE node)
+endif()
+
 # One executable per layer: a process start is cheap here without torch, but keeps layers honest.
 function(pf_add_test_executable name label)
     add_executable(${name} ${ARGN})

@@ -3,11 +3,6 @@
 # needs libtorch, so a torch-free build (the ASan preset) has no browser test.
 # PF_VIEWER_SCREENSHOT=docs/viewer.png ctest -R browser also refreshes the picture in docs/.
 if(PF_WITH_TORCH)
-    # Node.js comes with npm (scripts/install-deps.sh); without it ctest reports the missing program.
-    find_program(PF_NODE node)
-    if(NOT PF_NODE)
-        set(PF_NODE node)
-    endif()
     add_test(NAME browser.viewer
              COMMAND ${PF_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.mjs --binary $<TARGET_FILE:phasefusion>
                      --out ${CMAKE_CURRENT_BINARY_DIR}/viewer)
@@ -19,10 +14,6 @@ endif()
 # against this build's CLI. It needs the browser build in build/web/wasm (`make wasm`, run by `make
 # test`), which writes beside the release build's viewer only: other build folders have no test.
 if(NOT PF_SANITIZE AND PROJECT_BINARY_DIR STREQUAL "${PROJECT_SOURCE_DIR}/build")
-    find_program(PF_NODE node)
-    if(NOT PF_NODE)
-        set(PF_NODE node)
-    endif()
     add_test(NAME browser.static
              COMMAND ${PF_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/static_test.mjs --binary $<TARGET_FILE:phasefusion>
                      --web-dir ${PROJECT_BINARY_DIR}/web --out ${CMAKE_CURRENT_BINARY_DIR}/static)
@@ -34,10 +25,6 @@ endif()
 # stays near it. PF_VIEWER_PATH_SCREENSHOT=docs/figures/viewer_path.png ctest -R browser.path
 # refreshes the picture in docs/.
 if(PF_WITH_TORCH)
-    find_program(PF_NODE node)
-    if(NOT PF_NODE)
-        set(PF_NODE node)
-    endif()
     add_test(NAME browser.path
              COMMAND ${PF_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/path_test.mjs --binary $<TARGET_FILE:phasefusion>
                      --out ${CMAKE_CURRENT_BINARY_DIR}/path)

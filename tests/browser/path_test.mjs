@@ -14,123 +14,19 @@
 //       [--web-dir DIR (serve's --web-dir; default: web/ beside the binary, where the build puts it)]
 // PF_VIEWER_PATH_SCREENSHOT=PATH does what --screenshot does. Without either, the screenshot goes to
 // OUT/viewer_path.png only: the test never writes into the source tree unless asked.
-import {spawn} from 'node:child_process';
 import fs from 'node:fs';
-import {createRequire} from 'node:module';
 import path from 'node:path';
-import {fileURLToPath} from 'node:url';
 
-const here    = path.dirname(fileURLToPath(import.meta.url));
-const webDir  = path.resolve(here, '../../web');
-const started = Date.now();
+import {
+    expect, loadPlaywright, makeLog, parseServerTestArgs, runTest, startServer, stopServer, until, waitForHealth
+} from './browser_harness.mjs';
+
+const log = makeLog('path_test');
 
 // The path the test clicks, metres on the floor [x, z]: about 4.8 m, turns of 10 to 30 degrees.
 const kPath = [[-2.0, 0.5], [-0.8, 0.8], [0.4, 0.5], [1.4, -0.2], [2.2, -1.0]];
 const kMeanLimit = 0.15;  // metres: the root's mean distance from the drawn polyline
 const kLastLimit = 0.3;   // metres: the last frame's root from the last point
-
-function parseArgs(argv) {
-    const args = {
-        binary: null,
-        out: null,
-        url: null,
-        'web-dir': null,
-        screenshot: process.env.PF_VIEWER_PATH_SCREENSHOT || null,
-        chromium: process.env.PF_CHROMIUM || '/usr/bin/chromium'
-    };
-    for (let i = 0; i < argv.length; i += 2) {
-        const key = argv[i].replace(/^--/, '');
-        if (!(key in args) || argv[i + 1] === undefined)
-            throw new Error(`unknown or incomplete option ${argv[i]}`);
-        args[key] = argv[i + 1];
-    }
-    if (!args.url && !args.binary)
-        throw new Error('give --binary PATH/phasefusion (or --url of a running server)');
-    if (!args.out) throw new Error('give --out DIR (downloads, the screenshot and the server log go there)');
-    return args;
-}
-
-function log(message) {
-    console.log(`[path_test ${((Date.now() - started) / 1000).toFixed(1)} s] ${message}`);
-}
-
-class Failure extends Error {}
-function expect(condition, message) {
-    if (!condition) throw new Failure(message);
-}
-
-function loadPlaywright() {
-    const require = createRequire(path.join(webDir, 'package.json'));
-    try {
-        return require('playwright-core');
-    } catch {
-        throw new Failure(
-            `playwright-core is not installed in ${webDir}/node_modules: ` +
-            'run scripts/install-deps.sh (it runs `npm ci` in web/), or `cd web && npm ci`');
-    }
-}
-
-// Starts `phasefusion serve --port 0`; resolves with its URL from the first stdout line.
-function startServer(binary, servedDir, outDir) {
-    const logPath   = path.join(outDir, 'serve.log');
-    const logFile   = fs.createWriteStream(logPath);
-    const serveArgs = ['serve', '--port', '0', ...(servedDir ? ['--web-dir', servedDir] : [])];
-    const child     = spawn(binary, serveArgs, {stdio: ['ignore', 'pipe', 'pipe']});
-    child.stderr.pipe(logFile);
-    const url = new Promise((resolve, reject) => {
-        let stdout  = '';
-        const timer = setTimeout(
-            () => reject(new Failure(`serve printed no "listening on" line within 30 s (${logPath})`)),
-            30000);
-        child.stdout.on('data', (chunk) => {
-            logFile.write(chunk);
-            stdout += chunk;
-            const match = stdout.match(/listening on (http:\/\/\S+)/);
-            if (match) {
-                clearTimeout(timer);
-                resolve(match[1].replace(/\/$/, ''));
-            }
-        });
-        child.on('error', (error) => reject(new Failure(`cannot start ${binary} serve: ${error.message}`)));
-        child.on('exit', (code, signal) => {
-            clearTimeout(timer);
-            reject(new Failure(`serve exited (${signal || code}) before listening; its log: ${logPath}`));
-        });
-    });
-    return {child, url, logPath};
-}
-
-async function stopServer(server) {
-    if (!server || server.child.exitCode !== null || server.child.signalCode !== null) return;
-    const exited = new Promise((resolve) => server.child.once('exit', resolve));
-    server.child.kill('SIGTERM');
-    const timer = setTimeout(() => server.child.kill('SIGKILL'), 5000);
-    await exited;
-    clearTimeout(timer);
-}
-
-async function waitForHealth(url) {
-    const deadline = Date.now() + 30000;
-    for (;;) {
-        try {
-            const response = await fetch(`${url}/healthz`);
-            if (response.ok) return;
-        } catch { /* not up yet */
-        }
-        expect(Date.now() < deadline, `${url}/healthz did not answer 200 within 30 s`);
-        await new Promise((resolve) => setTimeout(resolve, 100));
-    }
-}
-
-// Waits until fn() (run in the page) is truthy; fails with `what` after `ms`.
-async function until(page, what, fn, arg, ms = 20000) {
-    try {
-        await page.waitForFunction(fn, arg, {timeout: ms, polling: 100});
-    } catch {
-        const status = await page.locator('#status').textContent().catch(() => '?');
-        throw new Failure(`${what}: not within ${ms / 1000} s (page status: "${status}")`);
-    }
-}
 
 // Distance from point p to the polyline through `points` ([x, z] each).
 function distanceToPolyline([px, pz], points) {
@@ -386,31 +282,5 @@ async function run(args) {
     }
 }
 
-// The test ends itself before ctest's TIMEOUT (180 s) would kill it, and on SIGINT / SIGTERM, so
-// that the 'exit' handler in run() always takes the server down with it.
-const WATCHDOG_S = 150;
-setTimeout(() => {
-    console.error(`path_test: FAILED: still running after ${WATCHDOG_S} s`);
-    process.exit(1);
-}, WATCHDOG_S * 1000).unref();
-for (const signal of ['SIGINT', 'SIGTERM']) {
-    process.on(signal, () => {
-        console.error(`path_test: FAILED: ${signal}`);
-        process.exit(1);
-    });
-}
-
-let args;
-try {
-    args = parseArgs(process.argv.slice(2));
-    await run(args);
-    process.exit(0);
-} catch (error) {
-    console.error(`path_test: FAILED: ${error instanceof Failure ? error.message : error.stack || error}`);
-    if (args?.out && fs.existsSync(path.join(args.out, 'serve.log'))) {
-        const tail =
-            fs.readFileSync(path.join(args.out, 'serve.log'), 'utf8').split('\n').slice(-15).join('\n');
-        console.error(`--- the last lines of ${path.join(args.out, 'serve.log')}:\n${tail}`);
-    }
-    process.exit(1);
-}
+await runTest('path_test', {watchdogS: 150, signals: true, serveLog: true},
+              (argv) => parseServerTestArgs(argv, 'PF_VIEWER_PATH_SCREENSHOT'), run);

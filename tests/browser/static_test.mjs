@@ -18,13 +18,9 @@
 import {spawnSync} from 'node:child_process';
 import fs from 'node:fs';
 import http from 'node:http';
-import {createRequire} from 'node:module';
 import path from 'node:path';
-import {fileURLToPath} from 'node:url';
 
-const here    = path.dirname(fileURLToPath(import.meta.url));
-const webSrc  = path.resolve(here, '../../web');
-const started = Date.now();
+import {expect, loadPlaywright, makeLog, runTest} from './browser_harness.mjs';
 
 // The take the test compares: two prompts, the README's walk then a jump.
 const kRequest = {
@@ -65,25 +61,7 @@ function parseArgs(argv) {
     return args;
 }
 
-function log(message) {
-    console.log(`[static_test ${((Date.now() - started) / 1000).toFixed(1)} s] ${message}`);
-}
-
-class Failure extends Error {}
-function expect(condition, message) {
-    if (!condition) throw new Failure(message);
-}
-
-function loadPlaywright() {
-    const require = createRequire(path.join(webSrc, 'package.json'));
-    try {
-        return require('playwright-core');
-    } catch {
-        throw new Failure(
-            `playwright-core is not installed in ${webSrc}/node_modules: ` +
-            'run scripts/install-deps.sh (it runs `npm ci` in web/), or `cd web && npm ci`');
-    }
-}
+const log = makeLog('static_test');
 
 // Any static file server does; this one is a few lines of node, so that the test needs nothing else.
 // application/wasm matters: without it browsers refuse streaming compilation (and fall back).
@@ -386,16 +364,4 @@ async function run(args) {
 }
 
 // Ends itself before ctest's TIMEOUT (240 s) would kill it.
-const WATCHDOG_S = 200;
-setTimeout(() => {
-    console.error(`static_test: FAILED: still running after ${WATCHDOG_S} s`);
-    process.exit(1);
-}, WATCHDOG_S * 1000).unref();
-
-try {
-    await run(parseArgs(process.argv.slice(2)));
-    process.exit(0);
-} catch (error) {
-    console.error(`static_test: FAILED: ${error instanceof Failure ? error.message : error.stack || error}`);
-    process.exit(1);
-}
+await runTest('static_test', {watchdogS: 200}, parseArgs, run);

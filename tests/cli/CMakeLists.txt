@@ -46,11 +46,7 @@ if(PF_WITH_TORCH)
 endif()
 # `generate -o OUT.glb` and `export -o OUT.glb` through Khronos' glTF validator (web/node_modules),
 # and the .glb posed against the .json joints of the same request.
-find_program(PF_NODE_FOR_GLTF node)
-if(NOT PF_NODE_FOR_GLTF)
-    set(PF_NODE_FOR_GLTF node)
-endif()
 add_test(NAME cli.gltf_validator
-         COMMAND ${PF_NODE_FOR_GLTF} ${CMAKE_CURRENT_SOURCE_DIR}/gltf_validate.mjs --binary $<TARGET_FILE:phasefusion>
+         COMMAND ${PF_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/gltf_validate.mjs --binary $<TARGET_FILE:phasefusion>
                  --out ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
 set_tests_properties(cli.gltf_validator PROPERTIES LABELS cli TIMEOUT 120)
