@@ -22,6 +22,7 @@
 #include "eval/motion_smoothness.h"
 #include "io/cairo_canvas.h"
 #include "io/motion_npy.h"
+#include "io/pose_strip.h"
 #include "model/model_file.h"
 #include "model/text_to_motion.h"
 #include "motion/facing.h"
@@ -150,20 +151,9 @@ void draw_from_above(const fs::path& file, const model::GeneratedMotion& m,
     for (int t = 0; t < m.joints.n_frames; t += every) {
         cairo_set_line_width(cr, 2);
         for (int j = 1; j < 22; ++j) {
-            const bool left =
-                j == 1 || j == 4 || j == 7 || j == 10 || j == 13 || j == 16 || j == 18 || j == 20;
-            const bool right =
-                j == 2 || j == 5 || j == 8 || j == 11 || j == 14 || j == 17 || j == 19 || j == 21;
-            cairo_set_source_rgb(cr,
-                                 left    ? 0.12
-                                 : right ? 0.84
-                                         : 0.1,
-                                 left    ? 0.47
-                                 : right ? 0.15
-                                         : 0.1,
-                                 left    ? 0.71
-                                 : right ? 0.16
-                                         : 0.1);
+            const io::LimbColour c =
+                io::limb_colour(motion::t2m_skeleton().joint_names[static_cast<size_t>(j)]);
+            cairo_set_source_rgb(cr, c.r, c.g, c.b);
             const motion::Vec3 a = m.joints.at(t, parents[j]), b = m.joints.at(t, j);
             cairo_move_to(cr, px(a.x), py(a.z));
             cairo_line_to(cr, px(b.x), py(b.z));

@@ -10,6 +10,16 @@
 
 namespace phasefusion::io {
 
+LimbColour limb_colour(const std::string& nm) {
+    // t2m names its sides L_ / R_, KIT with a leading L or R before an upper-case letter.
+    auto side = [&](char c) {
+        return nm.size() > 1 && nm[0] == c && (nm[1] == '_' || (nm[1] >= 'A' && nm[1] <= 'Z'));
+    };
+    if (side('L')) return {0.15, 0.35, 0.85};
+    if (side('R')) return {0.85, 0.2, 0.15};
+    return {0.1, 0.1, 0.1};
+}
+
 void write_pose_strip(const std::filesystem::path& png, const motion::JointPositions& joints,
                       const motion::HmlSkeleton& sk, const PoseStripOptions& o) {
     PF_EXPECT_INPUT(joints.n_frames >= 1 && joints.n_joints == sk.n_joints(),
@@ -66,20 +76,9 @@ void write_pose_strip(const std::filesystem::path& png, const motion::JointPosit
     for (int i = 0; i < n; ++i) {
         const int t = frames[static_cast<size_t>(i)];
         for (int j = 1; j < J; ++j) {
-            const int par         = sk.parents[static_cast<size_t>(j)];
-            const std::string& nm = sk.joint_names[static_cast<size_t>(j)];
-            // t2m names its sides L_ / R_, KIT with a leading L or R before an upper-case letter.
-            auto side = [&](char c) {
-                return nm.size() > 1 && nm[0] == c && (nm[1] == '_' || (nm[1] >= 'A' && nm[1] <= 'Z'));
-            };
-            const bool left  = side('L');
-            const bool right = side('R');
-            if (left)
-                cairo_set_source_rgb(cr, 0.15, 0.35, 0.85);
-            else if (right)
-                cairo_set_source_rgb(cr, 0.85, 0.2, 0.15);
-            else
-                cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+            const int par      = sk.parents[static_cast<size_t>(j)];
+            const LimbColour c = limb_colour(sk.joint_names[static_cast<size_t>(j)]);
+            cairo_set_source_rgb(cr, c.r, c.g, c.b);
             auto [x0, y0] = to_px(i, p(t, par, 0) - p(t, 0, 0), p(t, par, 1));
             auto [x1, y1] = to_px(i, p(t, j, 0) - p(t, 0, 0), p(t, j, 1));
             cairo_move_to(cr, x0, y0);

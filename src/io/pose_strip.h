@@ -18,6 +18,13 @@ struct PoseStripOptions {
     std::string caption;
 };
 
+// The colour a pose picture draws the bone ending at `joint_name` in: blue for a left limb, red for
+// a right one, near black for the spine (t2m's L_ / R_ names, KIT's L / R before an upper-case letter).
+struct LimbColour {
+    double r = 0, g = 0, b = 0;
+};
+LimbColour limb_colour(const std::string& joint_name);
+
 void write_pose_strip(const std::filesystem::path& png, const motion::JointPositions& joints,
                       const motion::HmlSkeleton& skeleton, const PoseStripOptions& options = {});
 
