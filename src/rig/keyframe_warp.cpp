@@ -30,6 +30,22 @@ std::vector<double> windows_of(const std::vector<KeyPose>& keys, double fps, con
     return w;
 }
 
+// Frame `t` of a fit whose local rotations are now `local` [T, J], as a one-frame fit: what a key
+// is placed on, without posing the whole take again for every key.
+motion::RigidFit frame_of(const motion::RigidFit& fit, const std::vector<Quat>& local, int t) {
+    const int J = fit.n_joints;
+    motion::RigidFit one;
+    one.n_frames = 1;
+    one.n_joints = J;
+    one.rest     = fit.rest;
+    one.root     = {fit.root[static_cast<size_t>(t)]};
+    one.global.resize(static_cast<size_t>(J));
+    const std::vector<Quat> at(local.begin() + static_cast<long>(t) * J,
+                               local.begin() + static_cast<long>(t + 1) * J);
+    motion::set_local_rotations(one, at, motion::t2m_skeleton());
+    return one;
+}
+
 }  // namespace
 
 JointPositions place_key_pose(const JointPositions& key, const JointPositions& motion, int frame) {
@@ -94,9 +110,8 @@ JointPositions meet_key_poses_rigid(const JointPositions& joints, const std::vec
     for (size_t i = 0; i < keys.size(); ++i) {
         const int F = keys[i].frame;
         // Placed on the motion as it is now (after the keys before it, whose windows end short of F).
-        motion::set_local_rotations(fit, local, sk);
-        const JointPositions now          = motion::forward_kinematics(fit, sk);
-        const JointPositions placed       = place_key_pose(keys[i].pose, now, F);
+        const JointPositions now          = motion::forward_kinematics(frame_of(fit, local, F), sk);
+        const JointPositions placed       = place_key_pose(keys[i].pose, now, 0);
         const motion::RigidFit key        = motion::fit_rigid_skeleton(placed, sk, rest);
         const std::vector<Quat> key_local = motion::local_rotations(key, sk);
         std::vector<Quat> delta(J);
